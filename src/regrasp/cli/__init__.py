@@ -1,0 +1,1 @@
+"""Thin command-line entry points; each subcommand module has add_parser() and run()."""

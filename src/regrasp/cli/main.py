@@ -1,0 +1,35 @@
+"""`regrasp` console command: one subcommand per stage."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import regrasp  # noqa: F401  (sets MUJOCO_GL first)
+from regrasp.cli import objects_cmd, sim_demo
+from regrasp.sim.objects import ObjectSpecError
+
+COMMANDS = (objects_cmd, sim_demo)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="regrasp", description=__doc__)
+    parser.add_argument("--version", action="version", version=regrasp.__version__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for module in COMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except (ObjectSpecError, KeyError, ValueError, FileNotFoundError) as exc:
+        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"regrasp {args.command}: error: {message}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

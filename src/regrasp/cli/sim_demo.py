@@ -1,0 +1,85 @@
+"""`regrasp sim-demo`: one grasp, lift and hold; PNGs of the front camera and both GelSights."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from regrasp.sim.config import SimConfig
+from regrasp.sim.montage import montage, tactile_difference
+from regrasp.sim.objects import load_object_set
+from regrasp.sim.world import World
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("sim-demo", help="run one simulated grasp and write pictures of it")
+    p.add_argument("--objects", default="easy", help="built-in set or object YAML (default easy)")
+    p.add_argument("--object", required=True, help="object name in the set")
+    p.add_argument("--out", required=True, type=Path, help="output folder")
+    p.add_argument("--force", type=float, default=15.0, help="grasping force in N (4..25)")
+    p.add_argument("--height-frac", type=float, default=0.5,
+                   help="grasp height as a fraction of the object's height (default 0.5)")
+    p.add_argument("--yaw-deg", type=float, default=0.0, help="gripper yaw in degrees")
+    p.set_defaults(run=run)
+
+
+def _save_png(path: Path, image: np.ndarray, scale: int = 1) -> None:
+    """Write atomically: a reader never sees half a file, an old file survives a crash."""
+    pil = Image.fromarray(image)
+    if scale != 1:
+        pil = pil.resize((pil.width * scale, pil.height * scale), Image.NEAREST)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.tmp")
+    os.close(fd)
+    pil.save(tmp, format="PNG")
+    os.replace(tmp, path)
+
+
+def run(args) -> int:
+    objects = load_object_set(args.objects)
+    spec = objects.get(args.object)
+    config = SimConfig()
+    world = World(objects, config)
+    world.check_force(args.force)
+    if not 0.0 < args.height_frac <= 1.0:
+        raise ValueError(f"--height-frac must be in (0, 1], got {args.height_frac}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    world.reset(spec.name, (0.0, 0.0, 0.0))
+    p = world.object_position()
+    top = p[2] + spec.half_extents_m()[2]
+    z = float(np.clip(top * args.height_frac, 0.01, max(0.01, top - 0.005)))
+    world.move_to([p[0], p[1], z, math.radians(args.yaw_deg)])
+    grip = world.close(args.force)
+    obs = world.observe()
+    held = world.lift_and_hold()
+    lifted = world.observe()
+    _save_png(args.out / "front.png", obs["rgb"], scale=2)
+    for side in ("left", "right"):
+        _save_png(args.out / f"tactile_{side}.png", obs[f"tactile_{side}"])
+        _save_png(args.out / f"tactile_{side}_background.png", obs[f"tactile_{side}_background"])
+        diff = tactile_difference(obs[f"tactile_{side}"], obs[f"tactile_{side}_background"])
+        _save_png(args.out / f"tactile_{side}_diff.png", diff)
+    _save_png(args.out / "grasp.png", montage(obs))
+    _save_png(args.out / "lifted.png", montage(lifted))
+    summary = {
+        "object": asdict(spec) | {"mesh_path": str(spec.mesh_path) if spec.mesh_path else None},
+        "grasp_pose": [float(v) for v in obs["pose"]],
+        "force_command_n": args.force,
+        "pad_force_n": [grip.force_left_n, grip.force_right_n],
+        "contact_fraction": [world.contact_fraction(s) for s in ("left", "right")],
+        "held_after_4s": held,
+        "config": config.to_dict(),
+    }
+    (args.out / "sim_demo.json").write_text(json.dumps(summary, indent=2, default=str))
+    print(f"{spec.name}: grasp at z = {z * 100:.1f} cm with {args.force:g} N "
+          f"(pads {grip.force_left_n:.1f} / {grip.force_right_n:.1f} N) -> "
+          f"{'held' if held else 'dropped'} after {config.gripper.hold_s:g} s")  # fmt: skip
+    print(f"wrote {args.out}/grasp.png (front | GelSights | differences), lifted.png, "
+          "front.png, tactile_*.png, sim_demo.json")
+    return 0

@@ -1,0 +1,493 @@
+"""The simulated grasping world: a plain Python API over MuJoCo that the Gymnasium env wraps.
+
+The gripper pose is (x, y, z, yaw): the point midway between the gel pads, at the pads' centre
+height, in the world frame (m, rad; the table top is z = 0). Motions run as minimum-jerk
+trajectories through position servos, so a bad approach can push or topple the object.
+Closing is force control: the fingers close at a set speed and press with the commanded force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from regrasp.sim.camera import Intrinsics, object_points
+from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
+from regrasp.sim.gelsight import GelSight, contact_mask
+from regrasp.sim.objects import ObjectSet, ObjectSpec
+from regrasp.sim.render import OffscreenRenderer, geom_groups
+from regrasp.sim.scene import (
+    GROUP_GRIPPER,
+    GROUP_OBJECT,
+    GROUP_TABLE,
+    DEFAULT_PATCH_RADIUS_M,
+    OBJECT_GEOM_PREFIX,
+    build_mjcf,
+    pad_pair_friction,
+)
+
+FINGER_KV_NS_M = 60.0  # finger velocity-servo gain (matches the MJCF)
+FORCE_RAMP_S = 0.1  # from the approach's contact force to the commanded force
+CONTROL_DT_S = 0.01  # servo set-points are updated at 100 Hz
+SETTLE_S = 0.15  # after a motion, let the servos and the object come to rest
+SIDES = ("left", "right")
+TACTILE_TESSELLATION = (256, 64)  # (slices, stacks): facets of a 35 mm cylinder ~0.6 mm
+
+
+@dataclass(frozen=True)
+class Grip:
+    """What the fingers feel: normal force on each pad (N) and contact with each finger."""
+
+    force_left_n: float
+    force_right_n: float
+    touch_left: bool
+    touch_right: bool
+
+
+def _min_jerk(s: np.ndarray) -> np.ndarray:
+    return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+class World:
+    """One gripper, two GelSights, a front RGB-D camera and one object on a table."""
+
+    def __init__(self, objects: ObjectSet, config: SimConfig | None = None):
+        self.config = config or SimConfig()
+        self.config.validate()
+        self.objects = objects
+        self.model: mujoco.MjModel | None = None
+        self.data: mujoco.MjData | None = None
+        self._renderer: OffscreenRenderer | None = None
+        self._tactile_renderer: OffscreenRenderer | None = None
+        self._object: ObjectSpec | None = None
+        self._gelsight = {
+            "left": GelSight(self.config.gelsight_left),
+            "right": GelSight(self.config.gelsight_right),
+        }
+        self._background = {s: self._gelsight[s].no_contact_frame() for s in SIDES}
+        self._force_cmd_n = 0.0
+        cam = self.config.camera
+        self.rgb_intrinsics = Intrinsics.from_fovy(cam.fovy_deg, cam.rgb_height_px,
+                                                   cam.rgb_width_px)  # fmt: skip
+        self.depth_intrinsics = Intrinsics.from_fovy(cam.fovy_deg, cam.depth_height_px,
+                                                     cam.depth_width_px)  # fmt: skip
+
+    # ---------------------------------------------------------------- setup
+    def reset(self, object_name: str, object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+              gripper_pose: tuple[float, float, float, float] | None = None) -> None:  # fmt: skip
+        """Place ``object_name`` upright at (x, y, yaw) on the table, the open gripper above it."""
+        spec = self.objects.get(object_name)
+        x, y, yaw = (float(v) for v in object_pose)
+        ws = self.config.workspace
+        if not all(map(math.isfinite, (x, y, yaw))):
+            raise ValueError(f"object pose must be finite, got {object_pose}")
+        if not (ws.x_range_m[0] <= x <= ws.x_range_m[1] and ws.y_range_m[0] <= y <= ws.y_range_m[1]):
+            raise ValueError(f"object position ({x:.3f}, {y:.3f}) m is outside the workspace")
+        if gripper_pose is not None:
+            self.check_pose(gripper_pose)
+        pos = (x, y, float(spec.half_extents_m()[2]) + 1e-4)  # frame = bounding-box centre
+        xml = build_mjcf(self.config, spec, pos, yaw)
+        model = mujoco.MjModel.from_xml_string(xml)
+        self.close_renderer()
+        self.model, self.data, self._object = model, mujoco.MjData(model), spec
+        self._renderer = OffscreenRenderer(model)
+        self._tactile_renderer = OffscreenRenderer(model, tessellation=TACTILE_TESSELLATION)
+        self._ids()
+        mujoco.mj_resetDataKeyframe(model, self.data, 0)
+        self._force_cmd_n = 0.0
+        self._finger_velocity(self.config.gripper.open_speed_m_s, 30.0)
+        mujoco.mj_forward(model, self.data)
+        self._settle_object()
+        self._background = {s: self._gelsight[s].no_contact_frame() for s in SIDES}
+        if gripper_pose is not None:
+            self.move_to(gripper_pose)
+
+    def _ids(self) -> None:
+        m = self.model
+        name2id = mujoco.mj_name2id
+        self._act_ee = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+                                 for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")])  # fmt: skip
+        self._act_fingers = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"finger_{s}")
+                                      for s in SIDES])  # fmt: skip
+        self._qpos_ee = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                                  for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")])  # fmt: skip
+        self._qpos_fingers = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
+                                                              f"finger_{s}")] for s in SIDES])  # fmt: skip
+        self._dof_fingers = np.array([m.jnt_dofadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
+                                                            f"finger_{s}")] for s in SIDES])  # fmt: skip
+        self._obj_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
+        self._obj_geoms = {i for i in range(m.ngeom) if m.geom_bodyid[i] == self._obj_body}
+        self._pad = {s: name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"pad_{s}") for s in SIDES}
+        self._finger_geoms = {
+            s: {i for i in range(m.ngeom)
+                if m.geom_bodyid[i] == name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"finger_{s}")}
+            for s in SIDES
+        }  # fmt: skip
+        self._cam_front = name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "front")
+        self._pairs = {s: [p for p in range(m.npair)
+                           if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_PAIR, p).startswith(f"pad_{s}_")]
+                       for s in SIDES}  # fmt: skip
+        assert all(f"{OBJECT_GEOM_PREFIX}" in mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+                   for g in self._obj_geoms)  # fmt: skip
+
+    def _require_reset(self) -> None:
+        if self.data is None:
+            raise RuntimeError("call reset(object_name, ...) before using the world")
+
+    # ---------------------------------------------------------------- state
+    @property
+    def object(self) -> ObjectSpec:
+        self._require_reset()
+        return self._object  # type: ignore[return-value]
+
+    @property
+    def time_s(self) -> float:
+        self._require_reset()
+        return float(self.data.time)
+
+    def pose(self) -> np.ndarray:
+        """Measured gripper pose (x, y, z, yaw) in m and rad."""
+        self._require_reset()
+        return self.data.qpos[self._qpos_ee].copy()
+
+    def commanded_pose(self) -> np.ndarray:
+        """The servo set-point (x, y, z, yaw); relative motions start from it."""
+        self._require_reset()
+        return self.data.ctrl[self._act_ee].copy()
+
+    def opening_m(self) -> float:
+        """Distance between the two gel surfaces (m)."""
+        self._require_reset()
+        return float(self.data.qpos[self._qpos_fingers].sum())
+
+    @property
+    def force_command_n(self) -> float:
+        """The commanded grasping force (N); 0 while the gripper is open."""
+        return self._force_cmd_n
+
+    def object_position(self) -> np.ndarray:
+        """Object frame origin (bounding-box centre) in the world (m)."""
+        self._require_reset()
+        return self.data.xpos[self._obj_body].copy()
+
+    def object_com(self) -> np.ndarray:
+        self._require_reset()
+        return self.data.xipos[self._obj_body].copy()
+
+    def object_quat(self) -> np.ndarray:
+        self._require_reset()
+        return self.data.xquat[self._obj_body].copy()
+
+    def object_tilt_rad(self) -> float:
+        """Angle between the object's z axis and the world's vertical."""
+        self._require_reset()
+        zz = self.data.xmat[self._obj_body].reshape(3, 3)[2, 2]
+        return float(math.acos(max(-1.0, min(1.0, zz))))
+
+    def object_in_workspace(self) -> bool:
+        p = self.object_position()
+        bound = self.config.workspace.object_out_of_bounds_m
+        return bool(abs(p[0]) < bound and abs(p[1]) < bound and p[2] > -0.02)
+
+    def grip(self) -> Grip:
+        """Pad normal forces and finger contacts with the object, from MuJoCo's contacts."""
+        self._require_reset()
+        m, d = self.model, self.data
+        force = {"left": 0.0, "right": 0.0}
+        touch = {"left": False, "right": False}
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in self._obj_geoms:
+                other = g2
+            elif g2 in self._obj_geoms:
+                other = g1
+            else:
+                continue
+            for s in SIDES:
+                if other in self._finger_geoms[s]:
+                    touch[s] = True
+                    if other == self._pad[s]:
+                        mujoco.mj_contactForce(m, d, i, f6)
+                        force[s] += float(f6[0])
+        return Grip(force["left"], force["right"], touch["left"], touch["right"])
+
+    def get_state(self) -> dict:
+        """Everything needed to restore this exact moment with reset_to(state)."""
+        self._require_reset()
+        size = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_INTEGRATION)
+        state = np.empty(size)
+        mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        return {
+            "object_name": self._object.name,
+            "physics": state,
+            # The finger drive's mode lives in the model: gain, velocity bias, force limit.
+            "finger_drive": np.array([self.model.actuator_gainprm[self._act_fingers[0], 0],
+                                      self.model.actuator_biasprm[self._act_fingers[0], 2],
+                                      self.model.actuator_forcerange[self._act_fingers[0], 1]]),
+            "force_command_n": self._force_cmd_n,
+            "pair_friction": self.model.pair_friction.copy(),
+            "background_left": self._background["left"].copy(),
+            "background_right": self._background["right"].copy(),
+        }
+
+    def reset_to(self, state: dict) -> None:
+        """Restore a state from get_state() (the object's model is rebuilt when it differs)."""
+        if self._object is None or self._object.name != state["object_name"]:
+            self.reset(state["object_name"])
+        mujoco.mj_setState(self.model, self.data, np.asarray(state["physics"]),
+                           mujoco.mjtState.mjSTATE_INTEGRATION)  # fmt: skip
+        gain, bias, limit = np.asarray(state["finger_drive"], dtype=float)
+        self.model.actuator_gainprm[self._act_fingers, 0] = gain
+        self.model.actuator_biasprm[self._act_fingers, 2] = bias
+        self._set_finger_force_limit(limit)
+        self._force_cmd_n = float(state["force_command_n"])
+        self.model.pair_friction[:] = state["pair_friction"]
+        self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
+        mujoco.mj_forward(self.model, self.data)
+
+    # ---------------------------------------------------------------- checks
+    def check_pose(self, pose) -> np.ndarray:
+        arr = np.asarray(pose, dtype=float)
+        if arr.shape != (4,):
+            raise ValueError(f"a gripper pose is (x, y, z, yaw), got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"gripper pose must be finite, got {arr.tolist()}")
+        ws = self.config.workspace
+        for value, (lo, hi), axis in zip(arr[:3], (ws.x_range_m, ws.y_range_m, ws.z_range_m),
+                                         "xyz"):  # fmt: skip
+            if not lo <= value <= hi:
+                raise ValueError(f"gripper {axis} = {value:.4f} m is outside the workspace "
+                                 f"[{lo}, {hi}] m")  # fmt: skip
+        if abs(arr[3]) > 2 * math.pi:
+            raise ValueError(f"gripper yaw = {arr[3]:.3f} rad is outside [-2pi, 2pi]")
+        return arr
+
+    def check_force(self, force_n: float) -> float:
+        g = self.config.gripper
+        f = float(force_n)
+        if not math.isfinite(f) or not g.min_force_n <= f <= g.max_force_n:
+            raise ValueError(f"grasping force must be within [{g.min_force_n}, {g.max_force_n}] N,"
+                             f" got {force_n}")  # fmt: skip
+        return f
+
+    # ---------------------------------------------------------------- physics
+    def _step_for(self, seconds: float) -> None:
+        n = max(1, int(round(seconds / self.model.opt.timestep)))
+        mujoco.mj_step(self.model, self.data, n)
+
+    def _settle_object(self, max_s: float = 3.0) -> None:
+        """Step until the object rests (an unstable shape may tip over first)."""
+        dof = self.model.body_dofadr[self._obj_body]
+        self._step_for(0.2)
+        for _ in range(int(max_s / 0.1)):
+            speed = np.abs(self.data.qvel[dof:dof + 6])
+            if speed[:3].max() < 2e-3 and speed[3:].max() < 2e-2:
+                break
+            self._step_for(0.1)
+
+    def _set_finger_force_limit(self, limit_n: float) -> None:
+        self.model.actuator_forcerange[self._act_fingers] = [-limit_n, limit_n]
+
+    def _finger_velocity(self, speed_m_s: float, limit_n: float) -> None:
+        """Velocity servo on both fingers (+ opens), force-limited to ``limit_n``."""
+        acts = self._act_fingers
+        self.model.actuator_gainprm[acts, 0] = FINGER_KV_NS_M
+        self.model.actuator_biasprm[acts, 2] = -FINGER_KV_NS_M
+        self._set_finger_force_limit(limit_n)
+        self.data.ctrl[acts] = speed_m_s
+
+    def _finger_force(self, force_n: float) -> None:
+        """Pure force control: each finger presses towards the other with ``force_n``."""
+        acts = self._act_fingers
+        self.model.actuator_gainprm[acts, 0] = 1.0
+        self.model.actuator_biasprm[acts, 2] = 0.0
+        self._set_finger_force_limit(max(force_n, 1e-6))
+        self.data.ctrl[acts] = -force_n
+
+    def _servo_to(self, target: np.ndarray) -> None:
+        """Minimum-jerk motion of the servo set-points from where they are to ``target``."""
+        g = self.config.gripper
+        start = self.data.ctrl[self._act_ee].copy()
+        dist = float(np.linalg.norm(target[:3] - start[:3]))
+        turn = abs(float(target[3] - start[3]))
+        duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875, 0.05)
+        steps_per = max(1, int(round(CONTROL_DT_S / self.model.opt.timestep)))
+        n = int(math.ceil(duration / CONTROL_DT_S))
+        for s in _min_jerk(np.arange(1, n + 1) / n):
+            self.data.ctrl[self._act_ee] = start + s * (target - start)
+            mujoco.mj_step(self.model, self.data, steps_per)
+        self._step_for(SETTLE_S)
+
+    # ---------------------------------------------------------------- commands
+    def move_to(self, pose) -> None:
+        """Move the gripper to an absolute pose (x, y, z, yaw) along a smooth trajectory."""
+        self._require_reset()
+        self._servo_to(self.check_pose(pose))
+
+    def move_relative(self, dx: float, dy: float, dz: float, dyaw: float) -> None:
+        """Move by (dx, dy, dz) m in the world frame and turn by dyaw rad."""
+        self._require_reset()
+        delta = np.array([dx, dy, dz, dyaw], dtype=float)
+        if not np.all(np.isfinite(delta)):
+            raise ValueError(f"relative motion must be finite, got {delta.tolist()}")
+        target = self.data.ctrl[self._act_ee].copy() + delta
+        self._servo_to(self.check_pose(target))
+
+    def close(self, force_n: float, timeout_s: float = 2.0) -> Grip:
+        """Close at the set speed until the fingers stop, then press with ``force_n`` (N)."""
+        self._require_reset()
+        force_n = self.check_force(force_n)
+        grip = self.grip()
+        if grip.force_left_n == 0.0 and grip.force_right_n == 0.0:
+            # Pre-contact frames: the paper subtracts them from the in-contact images.
+            self._background = {s: self.tactile_image(s) for s in SIDES}
+        self._finger_velocity(-self.config.gripper.close_speed_m_s, force_n)
+        self._force_cmd_n = force_n
+        elapsed = 0.0
+        # Approach at the closing speed until a pad touches the object or the fingers shut.
+        while elapsed < timeout_s and self.opening_m() > 1e-3:
+            self._step_for(CONTROL_DT_S)
+            elapsed += CONTROL_DT_S
+            grip = self.grip()
+            if grip.force_left_n > 0.0 or grip.force_right_n > 0.0:
+                break
+        # Then force control, ramped up to the command.
+        start_n = FINGER_KV_NS_M * self.config.gripper.close_speed_m_s
+        n = max(1, int(round(FORCE_RAMP_S / CONTROL_DT_S)))
+        for k in range(1, n + 1):
+            self._finger_force(min(force_n, start_n) + (k / n) * max(0.0, force_n - start_n))
+            self._step_for(CONTROL_DT_S)
+        self._step_for(SETTLE_S)
+        self._update_pad_friction()
+        self._step_for(SETTLE_S)
+        return self.grip()
+
+    def contact_fraction(self, side: str) -> float:
+        """Fraction of the imaged gel area in contact with the object."""
+        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
+        grip = self.grip()
+        force = grip.force_left_n if side == "left" else grip.force_right_n
+        return float(contact_mask(cfg, self.tactile_depth(side), force, self.object.softness).mean())
+
+    def _set_pad_friction(self, side: str, mu: float, patch_radius_m: float) -> None:
+        self.model.pair_friction[self._pairs[side]] = pad_pair_friction(mu, patch_radius_m)
+
+    def _update_pad_friction(self) -> None:
+        """Set each pad's friction from its measured contact patch (see GripperConfig)."""
+        w = self.config.gripper.gel_area_friction_weight
+        mu = self.object.friction
+        for side in SIDES:
+            frac = self.contact_fraction(side)
+            radius_m = math.sqrt(frac * TAXIM_FOV_W_MM * TAXIM_FOV_H_MM / math.pi) / 1000.0
+            self._set_pad_friction(side, mu * (1.0 - w + w * math.sqrt(frac)), radius_m)
+
+    def _reset_pad_friction(self) -> None:
+        for side in SIDES:
+            self._set_pad_friction(side, self.object.friction, DEFAULT_PATCH_RADIUS_M * 1.5)
+
+    def open(self, timeout_s: float = 2.0) -> None:
+        """Open the fingers fully."""
+        self._require_reset()
+        g = self.config.gripper
+        self._finger_velocity(g.open_speed_m_s, 30.0)
+        self._force_cmd_n = 0.0
+        self._reset_pad_friction()
+        elapsed = 0.0
+        while elapsed < timeout_s and self.opening_m() < g.max_opening_m - 1e-3:
+            self._step_for(CONTROL_DT_S)
+            elapsed += CONTROL_DT_S
+        self._step_for(0.05)
+
+    def lift_and_hold(self) -> bool:
+        """Lift by lift_height_m, hold for hold_s (paper: 4 s); True when the object is still
+        between the fingers, raised by at least half the lift."""
+        self._require_reset()
+        g = self.config.gripper
+        com_before = self.object_com()[2]
+        target = self.data.ctrl[self._act_ee].copy()
+        target[2] = min(target[2] + g.lift_height_m, self.config.workspace.z_range_m[1])
+        lifted_by = target[2] - self.data.ctrl[self._act_ee][2]
+        self._servo_to(target)
+        self._step_for(g.hold_s)
+        return self.is_held(com_before + 0.5 * lifted_by)
+
+    def is_held(self, min_com_z_m: float) -> bool:
+        grip = self.grip()
+        return bool(grip.touch_left and grip.touch_right and self.object_com()[2] > min_com_z_m)
+
+    # ---------------------------------------------------------------- sensing
+    def tactile_depth(self, side: str) -> np.ndarray:
+        """Orthographic depth (m) seen from behind one gel: objects only."""
+        self._require_reset()
+        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
+        return self._tactile_renderer.depth(self.data, f"gelsight_{side}", cfg.height_px,
+                                            cfg.width_px, geom_groups(GROUP_OBJECT, 1))  # fmt: skip
+
+    def tactile_image(self, side: str) -> np.ndarray:
+        grip = self.grip()
+        force = grip.force_left_n if side == "left" else grip.force_right_n
+        return self._gelsight[side].render(self.tactile_depth(side), force, self.object.softness)
+
+    def tactile_background(self, side: str) -> np.ndarray:
+        """The sensor's frame recorded just before the last close (fingers open)."""
+        return self._background[side].copy()
+
+    def front_rgb(self) -> np.ndarray:
+        self._require_reset()
+        c = self.config.camera
+        return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px,
+                                  geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER))  # fmt: skip
+
+    def front_depth(self, show_gripper: bool = True) -> np.ndarray:
+        """Metric depth (m) of the front camera; without the gripper for point clouds."""
+        self._require_reset()
+        c = self.config.camera
+        groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
+        return self._renderer.depth(self.data, "front", c.depth_height_px, c.depth_width_px,
+                                    geom_groups(*groups))  # fmt: skip
+
+    def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position (3,), orientation (3, 3)) of the front camera in the world."""
+        self._require_reset()
+        return (self.data.cam_xpos[self._cam_front].copy(),
+                self.data.cam_xmat[self._cam_front].reshape(3, 3).copy())  # fmt: skip
+
+    def object_point_cloud(self) -> np.ndarray:
+        """The object's points in the world frame (m) from the front depth camera, table
+        removed; the gripper is left out of this render, as if the arm had moved away."""
+        pos, mat = self.front_camera_pose()
+        return object_points(self.front_depth(show_gripper=False), self.depth_intrinsics, pos, mat)
+
+    def observe(self) -> dict[str, np.ndarray]:
+        """The observation dict (keys in regrasp.sim.env), all arrays fresh copies."""
+        grip = self.grip()
+        return {
+            "rgb": self.front_rgb(),
+            "depth": self.front_depth(),
+            "tactile_left": self._gelsight["left"].render(
+                self.tactile_depth("left"), grip.force_left_n, self.object.softness),
+            "tactile_right": self._gelsight["right"].render(
+                self.tactile_depth("right"), grip.force_right_n, self.object.softness),
+            "tactile_left_background": self.tactile_background("left"),
+            "tactile_right_background": self.tactile_background("right"),
+            "pose": self.pose(),
+            "force": np.array([self._force_cmd_n], dtype=np.float32),
+        }  # fmt: skip
+
+    def close_renderer(self) -> None:
+        for r in (self._renderer, self._tactile_renderer):
+            if r is not None:
+                r.close()
+        self._renderer = self._tactile_renderer = None
+
+
+def with_tactile_resolution(cfg: SimConfig, height_px: int, width_px: int) -> SimConfig:
+    """The same config with both GelSights at another resolution."""
+    left = replace(cfg.gelsight_left, height_px=height_px, width_px=width_px)
+    right = replace(cfg.gelsight_right, height_px=height_px, width_px=width_px)
+    return replace(cfg, gelsight_left=left, gelsight_right=right)

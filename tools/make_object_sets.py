@@ -71,8 +71,14 @@ def train_object(i: int, rng: np.random.Generator) -> dict:
         obj["size"] = r3([rng.uniform(0.02, 0.042)])
     elif kind == "capsule":  # lying along x: a capsule on its rounded end falls over
         obj["shape"] = "compound"
-        obj["parts"] = [{"shape": "capsule", "size": r3([min(w, 0.03), rng.uniform(0.02, 0.05)]),
-                         "pos": [0, 0, 0], "quat": LYING}]  # fmt: skip
+        obj["parts"] = [
+            {
+                "shape": "capsule",
+                "size": r3([min(w, 0.03), rng.uniform(0.02, 0.05)]),
+                "pos": [0, 0, 0],
+                "quat": LYING,
+            }
+        ]
     elif kind == "ellipsoid":
         obj["size"] = r3([rng.uniform(0.02, 0.045), w, h])
     elif kind == "mesh":
@@ -126,29 +132,83 @@ def compound_parts(rng: np.random.Generator, w: float, h: float) -> list[dict]:
 def easy_objects(rng: np.random.Generator) -> list[dict]:
     m = [g / 1000 for g in EASY_MASSES_G]
     objs = [
-        {"name": "green_tea_cup", "shape": "cylinder", "size": [0.035, 0.05], "mass": m[0],
-         "friction": 0.8},
-        {"name": "soda_can", "shape": "cylinder", "size": [0.033, 0.061], "mass": m[1],
-         "friction": 0.6},
-        {"name": "foam_block", "shape": "box", "size": [0.03, 0.025, 0.04], "mass": m[2],
-         "friction": 1.0, "softness": 0.3},
-        {"name": "snack_box", "shape": "box", "size": [0.02, 0.035, 0.07], "mass": m[3],
-         "friction": 0.7},
-        {"name": "tennis_tin", "shape": "cylinder", "size": [0.037, 0.08], "mass": m[4],
-         "friction": 0.7},
+        {
+            "name": "green_tea_cup",
+            "shape": "cylinder",
+            "size": [0.035, 0.05],
+            "mass": m[0],
+            "friction": 0.8,
+        },
+        {
+            "name": "soda_can",
+            "shape": "cylinder",
+            "size": [0.033, 0.061],
+            "mass": m[1],
+            "friction": 0.6,
+        },
+        {
+            "name": "foam_block",
+            "shape": "box",
+            "size": [0.03, 0.025, 0.04],
+            "mass": m[2],
+            "friction": 1.0,
+            "softness": 0.3,
+        },
+        {
+            "name": "snack_box",
+            "shape": "box",
+            "size": [0.02, 0.035, 0.07],
+            "mass": m[3],
+            "friction": 0.7,
+        },
+        {
+            "name": "tennis_tin",
+            "shape": "cylinder",
+            "size": [0.037, 0.08],
+            "mass": m[4],
+            "friction": 0.7,
+        },
         {"name": "toy_ball", "shape": "sphere", "size": [0.035], "mass": m[5], "friction": 0.9},
-        {"name": "spice_jar", "shape": "cylinder", "size": [0.025, 0.05], "mass": m[6],
-         "friction": 0.6},
-        {"name": "sponge", "shape": "box", "size": [0.045, 0.03, 0.02], "mass": m[7],
-         "friction": 1.1, "softness": 0.5},
-        {"name": "water_bottle", "shape": "compound", "mass": m[8], "friction": 0.6,
-         "parts": [{"shape": "cylinder", "size": [0.032, 0.07], "pos": [0, 0, -0.02]},
-                   {"shape": "cylinder", "size": [0.014, 0.02], "pos": [0, 0, 0.07]}]},
-        {"name": "lotion_bottle", "shape": "mesh", "mass": m[9], "friction": 0.6,
-         "mesh": write_mesh(frustum_mesh(0.03, 0.022, 0.07, 48), "lotion_bottle")},
-        {"name": "paper_cup", "shape": "mesh", "mass": m[10], "friction": 0.7,
-         "mesh": write_mesh(frustum_mesh(0.025, 0.035, 0.045, 48), "paper_cup")},
-    ]  # fmt: skip
+        {
+            "name": "spice_jar",
+            "shape": "cylinder",
+            "size": [0.025, 0.05],
+            "mass": m[6],
+            "friction": 0.6,
+        },
+        {
+            "name": "sponge",
+            "shape": "box",
+            "size": [0.045, 0.03, 0.02],
+            "mass": m[7],
+            "friction": 1.1,
+            "softness": 0.5,
+        },
+        {
+            "name": "water_bottle",
+            "shape": "compound",
+            "mass": m[8],
+            "friction": 0.6,
+            "parts": [
+                {"shape": "cylinder", "size": [0.032, 0.07], "pos": [0, 0, -0.02]},
+                {"shape": "cylinder", "size": [0.014, 0.02], "pos": [0, 0, 0.07]},
+            ],
+        },
+        {
+            "name": "lotion_bottle",
+            "shape": "mesh",
+            "mass": m[9],
+            "friction": 0.6,
+            "mesh": write_mesh(frustum_mesh(0.03, 0.022, 0.07, 48), "lotion_bottle"),
+        },
+        {
+            "name": "paper_cup",
+            "shape": "mesh",
+            "mass": m[10],
+            "friction": 0.7,
+            "mesh": write_mesh(frustum_mesh(0.025, 0.035, 0.045, 48), "paper_cup"),
+        },
+    ]
     for o in objs:
         o["rgba"] = colour(rng)
     return objs
@@ -157,35 +217,99 @@ def easy_objects(rng: np.random.Generator) -> list[dict]:
 def hard_objects(rng: np.random.Generator) -> list[dict]:
     m = [g / 1000 for g in HARD_MASSES_G]
     objs = [
-        {"name": "hammer", "shape": "compound", "mass": m[0], "friction": 0.5,
-         "com": [0.0, 0.0, 0.06],
-         "parts": [{"shape": "cylinder", "size": [0.012, 0.08], "pos": [0, 0, 0]},
-                   {"shape": "box", "size": [0.045, 0.013, 0.016], "pos": [0, 0, 0.08]}]},
-        {"name": "plush_toy", "shape": "ellipsoid", "size": [0.04, 0.035, 0.05], "mass": m[1],
-         "friction": 0.9, "softness": 0.9},
-        {"name": "slippery_bottle", "shape": "cylinder", "size": [0.03, 0.08], "mass": m[2],
-         "friction": 0.15},
-        {"name": "small_die", "shape": "box", "size": [0.011, 0.011, 0.011], "mass": m[3],
-         "friction": 0.4},
-        {"name": "rubber_duck", "shape": "compound", "mass": m[4], "friction": 0.8,
-         "softness": 0.7,
-         "parts": [{"shape": "ellipsoid", "size": [0.04, 0.03, 0.025], "pos": [0, 0, 0]},
-                   {"shape": "sphere", "size": [0.02], "pos": [0.02, 0, 0.035]}]},
-        {"name": "mug", "shape": "compound", "mass": m[5], "friction": 0.5,
-         "com": [0.012, 0.0, -0.02],
-         "parts": [{"shape": "cylinder", "size": [0.04, 0.045], "pos": [0, 0, 0]},
-                   {"shape": "box", "size": [0.008, 0.012, 0.028], "pos": [0.048, 0, 0]}]},
-        {"name": "marker", "shape": "compound", "mass": m[6], "friction": 0.4,
-         "parts": [{"shape": "capsule", "size": [0.008, 0.05], "pos": [0, 0, 0], "quat": LYING}]},
-        {"name": "rock", "shape": "mesh", "mass": m[7], "friction": 0.3,
-         "mesh": write_mesh(rock_mesh(rng, np.array([0.04, 0.03, 0.03])), "rock")},
-        {"name": "glue_stick", "shape": "cylinder", "size": [0.01, 0.05], "mass": m[8],
-         "friction": 0.25},
-        {"name": "top_heavy_can", "shape": "cylinder", "size": [0.033, 0.065], "mass": m[9],
-         "friction": 0.35, "com": [0.01, 0.0, 0.04]},
-        {"name": "stress_ball", "shape": "sphere", "size": [0.025], "mass": m[10],
-         "friction": 0.8, "softness": 0.9},
-    ]  # fmt: skip
+        {
+            "name": "hammer",
+            "shape": "compound",
+            "mass": m[0],
+            "friction": 0.5,
+            "com": [0.0, 0.0, 0.06],
+            "parts": [
+                {"shape": "cylinder", "size": [0.012, 0.08], "pos": [0, 0, 0]},
+                {"shape": "box", "size": [0.045, 0.013, 0.016], "pos": [0, 0, 0.08]},
+            ],
+        },
+        {
+            "name": "plush_toy",
+            "shape": "ellipsoid",
+            "size": [0.04, 0.035, 0.05],
+            "mass": m[1],
+            "friction": 0.9,
+            "softness": 0.9,
+        },
+        {
+            "name": "slippery_bottle",
+            "shape": "cylinder",
+            "size": [0.03, 0.08],
+            "mass": m[2],
+            "friction": 0.15,
+        },
+        {
+            "name": "small_die",
+            "shape": "box",
+            "size": [0.011, 0.011, 0.011],
+            "mass": m[3],
+            "friction": 0.4,
+        },
+        {
+            "name": "rubber_duck",
+            "shape": "compound",
+            "mass": m[4],
+            "friction": 0.8,
+            "softness": 0.7,
+            "parts": [
+                {"shape": "ellipsoid", "size": [0.04, 0.03, 0.025], "pos": [0, 0, 0]},
+                {"shape": "sphere", "size": [0.02], "pos": [0.02, 0, 0.035]},
+            ],
+        },
+        {
+            "name": "mug",
+            "shape": "compound",
+            "mass": m[5],
+            "friction": 0.5,
+            "com": [0.012, 0.0, -0.02],
+            "parts": [
+                {"shape": "cylinder", "size": [0.04, 0.045], "pos": [0, 0, 0]},
+                {"shape": "box", "size": [0.008, 0.012, 0.028], "pos": [0.048, 0, 0]},
+            ],
+        },
+        {
+            "name": "marker",
+            "shape": "compound",
+            "mass": m[6],
+            "friction": 0.4,
+            "parts": [{"shape": "capsule", "size": [0.008, 0.05], "pos": [0, 0, 0], "quat": LYING}],
+        },
+        {
+            "name": "rock",
+            "shape": "mesh",
+            "mass": m[7],
+            "friction": 0.3,
+            "mesh": write_mesh(rock_mesh(rng, np.array([0.04, 0.03, 0.03])), "rock"),
+        },
+        {
+            "name": "glue_stick",
+            "shape": "cylinder",
+            "size": [0.01, 0.05],
+            "mass": m[8],
+            "friction": 0.25,
+        },
+        {
+            "name": "top_heavy_can",
+            "shape": "cylinder",
+            "size": [0.033, 0.065],
+            "mass": m[9],
+            "friction": 0.35,
+            "com": [0.01, 0.0, 0.04],
+        },
+        {
+            "name": "stress_ball",
+            "shape": "sphere",
+            "size": [0.025],
+            "mass": m[10],
+            "friction": 0.8,
+            "softness": 0.9,
+        },
+    ]
     for o in objs:
         o["rgba"] = colour(rng)
     return objs
@@ -193,15 +317,19 @@ def hard_objects(rng: np.random.Generator) -> list[dict]:
 
 def dump(name: str, objects: list[dict], header: str) -> None:
     text = yaml.safe_dump({"objects": objects}, sort_keys=False, default_flow_style=None)
-    (OUT / f"{name}.yaml").write_text(f"# {header}\n# Generated by tools/make_object_sets.py.\n"
-                                      + text)  # fmt: skip
+    (OUT / f"{name}.yaml").write_text(
+        f"# {header}\n# Generated by tools/make_object_sets.py.\n" + text
+    )
 
 
 def main() -> None:
     (OUT / "meshes").mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(2018)
-    dump("train", [train_object(i, rng) for i in range(N_TRAIN)],
-         f"{N_TRAIN} training objects over shapes, sizes, masses, friction, softness, COM.")
+    dump(
+        "train",
+        [train_object(i, rng) for i in range(N_TRAIN)],
+        f"{N_TRAIN} training objects over shapes, sizes, masses, friction, softness, COM.",
+    )
     dump("easy", easy_objects(rng), "11 'Easy' test objects with the paper's masses.")
     dump("hard", hard_objects(rng), "11 'Hard' test objects with the paper's masses.")
 

@@ -17,7 +17,9 @@ def run_list(args) -> int:
     objects = load_object_set(args.set_or_file)
     print(f"{'name':<20} {'shape':<10} {'mass_g':>8} {'friction':>9} {'softness':>9}")
     for o in objects.objects:
-        print(f"{o.name:<20} {o.shape:<10} {o.mass_kg * 1000:8.1f} {o.friction:9.3f} "
-              f"{o.softness:9.3f}")  # fmt: skip
+        print(
+            f"{o.name:<20} {o.shape:<10} {o.mass_kg * 1000:8.1f} {o.friction:9.3f} "
+            f"{o.softness:9.3f}"
+        )
     print(f"# {len(objects)} objects from {objects.source}")
     return 0

@@ -24,8 +24,12 @@ def add_parser(sub) -> None:
     p.add_argument("--object", required=True, help="object name in the set")
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.add_argument("--force", type=float, default=15.0, help="grasping force in N (4..25)")
-    p.add_argument("--height-frac", type=float, default=0.5,
-                   help="grasp height as a fraction of the object's height (default 0.5)")
+    p.add_argument(
+        "--height-frac",
+        type=float,
+        default=0.5,
+        help="grasp height as a fraction of the object's height (default 0.5)",
+    )
     p.add_argument("--yaw-deg", type=float, default=0.0, help="gripper yaw in degrees")
     p.set_defaults(run=run)
 
@@ -77,9 +81,13 @@ def run(args) -> int:
         "config": config.to_dict(),
     }
     (args.out / "sim_demo.json").write_text(json.dumps(summary, indent=2, default=str))
-    print(f"{spec.name}: grasp at z = {z * 100:.1f} cm with {args.force:g} N "
-          f"(pads {grip.force_left_n:.1f} / {grip.force_right_n:.1f} N) -> "
-          f"{'held' if held else 'dropped'} after {config.gripper.hold_s:g} s")  # fmt: skip
-    print(f"wrote {args.out}/grasp.png (front | GelSights | differences), lifted.png, "
-          "front.png, tactile_*.png, sim_demo.json")
+    print(
+        f"{spec.name}: grasp at z = {z * 100:.1f} cm with {args.force:g} N "
+        f"(pads {grip.force_left_n:.1f} / {grip.force_right_n:.1f} N) -> "
+        f"{'held' if held else 'dropped'} after {config.gripper.hold_s:g} s"
+    )
+    print(
+        f"wrote {args.out}/grasp.png (front | GelSights | differences), lifted.png, "
+        "front.png, tactile_*.png, sim_demo.json"
+    )
     return 0

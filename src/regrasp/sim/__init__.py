@@ -3,8 +3,9 @@
 Importing this package registers the Gymnasium id ``regrasp/Regrasp-v0``.
 """
 
-import regrasp  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 import gymnasium as gym
+
+import regrasp  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 
 ENV_ID = "regrasp/Regrasp-v0"
 if ENV_ID not in gym.registry:

@@ -28,8 +28,9 @@ class Intrinsics:
         return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1.0]])
 
 
-def depth_to_points(depth_m: np.ndarray, intr: Intrinsics, cam_pos: np.ndarray,
-                    cam_mat: np.ndarray) -> np.ndarray:  # fmt: skip
+def depth_to_points(
+    depth_m: np.ndarray, intr: Intrinsics, cam_pos: np.ndarray, cam_mat: np.ndarray
+) -> np.ndarray:
     """(H*W, 3) world points from a depth image (m along the optical axis).
 
     MuJoCo cameras look along their local -z with +y up; ``cam_mat`` is the camera's 3x3
@@ -43,9 +44,16 @@ def depth_to_points(depth_m: np.ndarray, intr: Intrinsics, cam_pos: np.ndarray,
     return pts_cam @ cam_mat.T + cam_pos
 
 
-def object_points(depth_m: np.ndarray, intr: Intrinsics, cam_pos: np.ndarray,
-                  cam_mat: np.ndarray, table_z_m: float = 0.0, min_height_m: float = 0.003,
-                  max_range_m: float = 3.0, xy_bound_m: float = 0.3) -> np.ndarray:  # fmt: skip
+def object_points(
+    depth_m: np.ndarray,
+    intr: Intrinsics,
+    cam_pos: np.ndarray,
+    cam_mat: np.ndarray,
+    table_z_m: float = 0.0,
+    min_height_m: float = 0.003,
+    max_range_m: float = 3.0,
+    xy_bound_m: float = 0.3,
+) -> np.ndarray:
     """World points above the table (table and far background removed), (N, 3)."""
     pts = depth_to_points(depth_m, intr, cam_pos, cam_mat)
     valid = depth_m.reshape(-1) < max_range_m

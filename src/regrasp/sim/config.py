@@ -71,7 +71,7 @@ class WorkspaceConfig:
 
     x_range_m: tuple[float, float] = (-0.20, 0.20)
     y_range_m: tuple[float, float] = (-0.20, 0.20)
-    z_range_m: tuple[float, float] = (0.0, 0.40)
+    z_range_m: tuple[float, float] = (0.01, 0.40)  # pad centre; pads end 9 mm below it
     object_xy_range_m: tuple[float, float] = (-0.10, 0.10)
     object_out_of_bounds_m: float = 0.25
 
@@ -92,14 +92,19 @@ class SimConfig:
         for side in ("gelsight_left", "gelsight_right"):
             gs: GelSightConfig = getattr(self, side)
             if gs.calibration not in CALIBRATIONS:
-                raise ValueError(f"{side}.calibration must be one of {CALIBRATIONS}, got "
-                                 f"{gs.calibration!r}")  # fmt: skip
+                raise ValueError(
+                    f"{side}.calibration must be one of {CALIBRATIONS}, got {gs.calibration!r}"
+                )
             if not (8 <= gs.height_px <= 480 and 8 <= gs.width_px <= 640):
-                raise ValueError(f"{side} resolution must be within 8x8 .. 480x640 (Taxim's "
-                                 f"native), got {gs.height_px}x{gs.width_px}")  # fmt: skip
+                raise ValueError(
+                    f"{side} resolution must be within 8x8 .. 480x640 (Taxim's "
+                    f"native), got {gs.height_px}x{gs.width_px}"
+                )
             if gs.height_px * 4 != gs.width_px * 3:
-                raise ValueError(f"{side} resolution must keep Taxim's 3:4 aspect (e.g. 120x160, "
-                                 f"240x320), got {gs.height_px}x{gs.width_px}")  # fmt: skip
+                raise ValueError(
+                    f"{side} resolution must keep Taxim's 3:4 aspect (e.g. 120x160, "
+                    f"240x320), got {gs.height_px}x{gs.width_px}"
+                )
         g = self.gripper
         if not 0 < g.min_force_n < g.max_force_n:
             raise ValueError("gripper force range must satisfy 0 < min_force_n < max_force_n")

@@ -40,8 +40,9 @@ def gap_mm(cfg: GelSightConfig, depth_m: np.ndarray) -> np.ndarray:
     return gap
 
 
-def press_depth_mm(cfg: GelSightConfig, gap: np.ndarray, normal_force_n: float,
-                   softness: float) -> float:  # fmt: skip
+def press_depth_mm(
+    cfg: GelSightConfig, gap: np.ndarray, normal_force_n: float, softness: float
+) -> float:
     """Depth d (mm) past the object's nearest visible point at which the springs under the
     overlap carry the normal force: k * sum(max(0, d - g_i)) * pixel area = F."""
     if normal_force_n <= 0.0:
@@ -55,13 +56,14 @@ def press_depth_mm(cfg: GelSightConfig, gap: np.ndarray, normal_force_n: float,
     csum = np.cumsum(g)
     n = np.arange(1, g.size + 1)
     d = (target + csum) / n
-    fits = np.nonzero((d <= np.append(g[1:], np.inf)))[0]
+    fits = np.nonzero(d <= np.append(g[1:], np.inf))[0]
     depth = d[fits[0]] if fits.size else cfg.max_depth_mm
     return float(min(depth, cfg.max_depth_mm))
 
 
-def height_map_mm(cfg: GelSightConfig, depth_m: np.ndarray, normal_force_n: float,
-                  softness: float) -> np.ndarray:  # fmt: skip
+def height_map_mm(
+    cfg: GelSightConfig, depth_m: np.ndarray, normal_force_n: float, softness: float
+) -> np.ndarray:
     """Taxim height map (mm; <= 0 in contact, press_depth=None semantics) of one sensor.
 
     The object's nearest visible point (or the gel surface, if that point lies in front of
@@ -98,7 +100,8 @@ class GelSight:
         return self._background.copy()
 
 
-def contact_mask(cfg: GelSightConfig, depth_m: np.ndarray, normal_force_n: float,
-                 softness: float) -> np.ndarray:  # fmt: skip
+def contact_mask(
+    cfg: GelSightConfig, depth_m: np.ndarray, normal_force_n: float, softness: float
+) -> np.ndarray:
     """Boolean (H, W) mask of the gel pixels in contact (height map <= 0)."""
     return height_map_mm(cfg, depth_m, normal_force_n, softness) <= 0.0

@@ -27,11 +27,17 @@ def montage(obs: dict[str, np.ndarray], height: int = 240) -> np.ndarray:
         _tile(obs["rgb"], height, "front camera"),
         _tile(obs["tactile_left"], height, "GelSight left"),
         _tile(obs["tactile_right"], height, "GelSight right"),
-        _tile(tactile_difference(obs["tactile_left"], obs["tactile_left_background"]), height,
-              "left - background (x3)"),
-        _tile(tactile_difference(obs["tactile_right"], obs["tactile_right_background"]), height,
-              "right - background (x3)"),
-    ]  # fmt: skip
+        _tile(
+            tactile_difference(obs["tactile_left"], obs["tactile_left_background"]),
+            height,
+            "left - background (x3)",
+        ),
+        _tile(
+            tactile_difference(obs["tactile_right"], obs["tactile_right_background"]),
+            height,
+            "right - background (x3)",
+        ),
+    ]
     width = sum(t.width for t in tiles) + 4 * (len(tiles) - 1)
     out = Image.new("RGB", (width, tiles[0].height), (255, 255, 255))
     x = 0

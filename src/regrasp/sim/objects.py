@@ -24,9 +24,18 @@ SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 
 BUILTIN_SETS = ("train", "easy", "hard")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
 _OBJECT_KEYS = {
-    "name", "shape", "size", "mesh", "scale", "parts", "mass", "com", "friction", "softness",
+    "name",
+    "shape",
+    "size",
+    "mesh",
+    "scale",
+    "parts",
+    "mass",
+    "com",
+    "friction",
+    "softness",
     "rgba",
-}  # fmt: skip
+}
 _PART_KEYS = {"shape", "size", "pos", "quat"}
 
 
@@ -165,8 +174,14 @@ class _Field:
     def fail(self, field: str, problem: str) -> ObjectSpecError:
         return ObjectSpecError(f"{self.source}: object {self.obj}: field '{field}': {problem}")
 
-    def number(self, field: str, value: Any, lo: float | None = None, lo_open: bool = True,
-               hi: float | None = None) -> float:  # fmt: skip
+    def number(
+        self,
+        field: str,
+        value: Any,
+        lo: float | None = None,
+        lo_open: bool = True,
+        hi: float | None = None,
+    ) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(field, f"must be a number, got {value!r}")
         v = float(value)
@@ -178,8 +193,15 @@ class _Field:
             raise self.fail(field, f"must be <= {hi:g}, got {v:g}")
         return v
 
-    def vector(self, field: str, value: Any, length: int, positive: bool = False,
-               lo: float | None = None, hi: float | None = None) -> tuple[float, ...]:  # fmt: skip
+    def vector(
+        self,
+        field: str,
+        value: Any,
+        length: int,
+        positive: bool = False,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> tuple[float, ...]:
         if not isinstance(value, list | tuple) or len(value) != length:
             raise self.fail(field, f"must be a list of {length} numbers, got {value!r}")
         out = []
@@ -266,8 +288,10 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
             raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
         if "scale" in raw:
             s = raw["scale"]
-            scale = (ctx.number("scale", s, lo=0.0),) * 3 if not isinstance(s, list) else (
-                ctx.vector("scale", s, 3, positive=True)
+            scale = (
+                (ctx.number("scale", s, lo=0.0),) * 3
+                if not isinstance(s, list)
+                else (ctx.vector("scale", s, 3, positive=True))
             )
     if shape == "compound":
         raw_parts = raw.get("parts")
@@ -275,9 +299,18 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
             raise ctx.fail("parts", "is required for shape compound (a non-empty list)")
         parts = tuple(_parse_part(ctx, i, p) for i, p in enumerate(raw_parts))
     return ObjectSpec(
-        name=name, shape=shape, size=size, mass_kg=mass, friction=friction, softness=softness,
-        com_m=com, rgba=rgba, mesh_path=mesh_path, mesh_scale=scale, parts=parts,  # type: ignore[arg-type]
-    )  # fmt: skip
+        name=name,
+        shape=shape,
+        size=size,
+        mass_kg=mass,
+        friction=friction,
+        softness=softness,
+        com_m=com,
+        rgba=rgba,
+        mesh_path=mesh_path,
+        mesh_scale=scale,
+        parts=parts,  # type: ignore[arg-type]
+    )
 
 
 def parse_object_set(text: str, source: str, base_dir: Path | None = None) -> ObjectSet:

@@ -47,8 +47,12 @@ def geom_groups(*groups: int) -> mujoco.MjvOption:
 class OffscreenRenderer:
     """RGB and metric depth images of a model's named cameras."""
 
-    def __init__(self, model: mujoco.MjModel, max_geom: int = 2000,
-                 tessellation: tuple[int, int] | None = None):  # fmt: skip
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        max_geom: int = 2000,
+        tessellation: tuple[int, int] | None = None,
+    ):
         """``tessellation`` = (numslices, numstacks) for this context's primitive meshes;
         the GelSights need fine curved surfaces, a 128x128 camera does not."""
         self.model = model
@@ -70,19 +74,28 @@ class OffscreenRenderer:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._pert = mujoco.MjvPerturb()
 
-    def _draw(self, data: mujoco.MjData, camera: str, height: int, width: int,
-              option: mujoco.MjvOption) -> mujoco.MjrRect:  # fmt: skip
+    def _draw(
+        self, data: mujoco.MjData, camera: str, height: int, width: int, option: mujoco.MjvOption
+    ) -> mujoco.MjrRect:
         if width > self._width or height > self._height:
-            raise ValueError(f"{width}x{height} exceeds the offscreen buffer "
-                             f"{self._width}x{self._height}")  # fmt: skip
+            raise ValueError(
+                f"{width}x{height} exceeds the offscreen buffer {self._width}x{self._height}"
+            )
         cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if cam_id < 0:
             raise ValueError(f"no camera named {camera!r}")
         _gl_context(self._width, self._height)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._ctx)
         self._camera.fixedcamid = cam_id
-        mujoco.mjv_updateScene(self.model, data, option, self._pert, self._camera,
-                               mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)  # fmt: skip
+        mujoco.mjv_updateScene(
+            self.model,
+            data,
+            option,
+            self._pert,
+            self._camera,
+            mujoco.mjtCatBit.mjCAT_ALL.value,
+            self._scene,
+        )
         rect = mujoco.MjrRect(0, 0, width, height)
         mujoco.mjr_render(rect, self._scene, self._ctx)
         return rect
@@ -111,6 +124,7 @@ class OffscreenRenderer:
             c = np.float32(-0.5) * c - np.float32(0.5)
             d = np.float32(-0.5) * d
             z = d / (z + c)
+        z = np.clip(z, znear, zfar)  # float round-off puts the far plane a hair beyond zfar
         return np.ascontiguousarray(np.flipud(z.astype(np.float32)))
 
     def close(self) -> None:

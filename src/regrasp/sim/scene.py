@@ -17,6 +17,7 @@ PAD_THICKNESS_M = 0.004
 GEL_CAMERA_BACKOFF_M = 0.010  # the GelSight depth camera sits this far behind the gel surface
 FINGER_THICKNESS_M = 0.010
 OBJECT_GEOM_PREFIX = "object_geom"
+DEPTH_NEAR_M, DEPTH_FAR_M = 0.001, 4.0  # clip planes (model extent is 1 m): depth <= 4 m
 
 
 def _fmt(values) -> str:
@@ -57,8 +58,15 @@ def object_solref(spec: ObjectSpec) -> str:
     return _fmt([0.004 + 0.026 * spec.softness, 1.0])
 
 
-def _primitive_geom(name: str, shape: str, size, pos=(0, 0, 0), quat=(1, 0, 0, 0),
-                    mesh: str | None = None, extra: str = "") -> str:  # fmt: skip
+def _primitive_geom(
+    name: str,
+    shape: str,
+    size,
+    pos=(0, 0, 0),
+    quat=(1, 0, 0, 0),
+    mesh: str | None = None,
+    extra: str = "",
+) -> str:
     attrs = f'name="{name}" type="{shape}" pos="{_fmt(pos)}" quat="{_fmt(quat)}"'
     if mesh is not None:
         attrs += f' mesh="{mesh}"'
@@ -85,23 +93,34 @@ def object_xml(spec: ObjectSpec, pos_m, yaw_rad: float) -> tuple[str, str]:
         )
         lo, hi = spec.bounds_m()
         centre = (lo + hi) / 2
-        geoms.append(_primitive_geom(f"{OBJECT_GEOM_PREFIX}0", "mesh", None, -centre,
-                                     mesh="object_mesh", extra=contact))  # fmt: skip
+        geoms.append(
+            _primitive_geom(
+                f"{OBJECT_GEOM_PREFIX}0", "mesh", None, -centre, mesh="object_mesh", extra=contact
+            )
+        )
     elif spec.shape == "compound":
         lo, hi = spec.bounds_m()
         centre = (lo + hi) / 2
         for i, part in enumerate(spec.parts):
             pos = np.asarray(part.pos) - centre
-            geoms.append(_primitive_geom(f"{OBJECT_GEOM_PREFIX}{i}", part.shape, part.size, pos,
-                                         part.quat, extra=contact))  # fmt: skip
+            geoms.append(
+                _primitive_geom(
+                    f"{OBJECT_GEOM_PREFIX}{i}", part.shape, part.size, pos, part.quat, extra=contact
+                )
+            )
     else:
-        geoms.append(_primitive_geom(f"{OBJECT_GEOM_PREFIX}0", spec.shape, spec.size,
-                                     extra=contact))  # fmt: skip
+        geoms.append(
+            _primitive_geom(f"{OBJECT_GEOM_PREFIX}0", spec.shape, spec.size, extra=contact)
+        )
     half = spec.half_extents_m()
     m = spec.mass_kg
     # Solid-box inertia of the bounding box: plausible, and independent of the mesh's quality.
-    inertia = m / 3.0 * np.array(
-        [half[1] ** 2 + half[2] ** 2, half[0] ** 2 + half[2] ** 2, half[0] ** 2 + half[1] ** 2]
+    inertia = (
+        m
+        / 3.0
+        * np.array(
+            [half[1] ** 2 + half[2] ** 2, half[0] ** 2 + half[2] ** 2, half[0] ** 2 + half[1] ** 2]
+        )
     )
     quat = [np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)]
     body = (
@@ -139,20 +158,23 @@ def _finger_xml(side: str, cfg: SimConfig) -> str:
     pad_half = [g.pad_half_w_m, PAD_THICKNESS_M / 2, g.pad_half_h_m]
     finger_bottom = -g.pad_half_h_m  # flush with the pad: nothing below it can hook an object
     finger_half = [g.pad_half_w_m, FINGER_THICKNESS_M / 2, (g.finger_length_m - finger_bottom) / 2]
-    finger_pos = [0, s * (PAD_THICKNESS_M + FINGER_THICKNESS_M / 2),
-                  (g.finger_length_m + finger_bottom) / 2]  # fmt: skip
+    finger_pos = [
+        0,
+        s * (PAD_THICKNESS_M + FINGER_THICKNESS_M / 2),
+        (g.finger_length_m + finger_bottom) / 2,
+    ]
     # The camera looks from behind the gel towards the other finger; image up is world up.
     xyaxes = "-1 0 0 0 0 1" if side == "left" else "1 0 0 0 0 1"
     return f"""
       <body name="finger_{side}" gravcomp="1">
-        <joint name="finger_{side}" type="slide" axis="0 {s:g} 0" range="0 {g.max_opening_m / 2:.6g}"
-               damping="2" armature="0.01"/>
+        <joint name="finger_{side}" type="slide" axis="0 {s:g} 0"
+               range="0 {g.max_opening_m / 2:.6g}" damping="2" armature="0.01"/>
         <inertial pos="0 {s * 0.01:.6g} 0.03" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
-        <geom name="pad_{side}" type="box" size="{_fmt(pad_half)}" pos="0 {s * PAD_THICKNESS_M / 2:.6g} 0"
-              group="{GROUP_GRIPPER}" rgba="0.85 0.85 0.8 1" condim="4"
-              contype="{CONTACT_PAD}" conaffinity="{CONTACT_PAD}"/>
-        <geom name="finger_{side}_link" type="box" size="{_fmt(finger_half)}" pos="{_fmt(finger_pos)}"
-              group="{GROUP_GRIPPER}" rgba="0.25 0.25 0.28 1"/>
+        <geom name="pad_{side}" type="box" size="{_fmt(pad_half)}"
+              pos="0 {s * PAD_THICKNESS_M / 2:.6g} 0" group="{GROUP_GRIPPER}"
+              rgba="0.85 0.85 0.8 1" condim="4" contype="{CONTACT_PAD}" conaffinity="{CONTACT_PAD}"/>
+        <geom name="finger_{side}_link" type="box" size="{_fmt(finger_half)}"
+              pos="{_fmt(finger_pos)}" group="{GROUP_GRIPPER}" rgba="0.25 0.25 0.28 1"/>
         <camera name="gelsight_{side}" pos="0 {s * GEL_CAMERA_BACKOFF_M:.6g} 0" xyaxes="{xyaxes}"
                 projection="orthographic" fovy="{TAXIM_FOV_H_MM / 1000:.6g}"/>
       </body>"""
@@ -173,7 +195,7 @@ def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_yaw_rad: f
   <statistic extent="1" center="0 0 0.1"/>
   <visual>
     <global offwidth="{offw}" offheight="{offh}"/>
-    <map znear="0.001" zfar="4"/>
+    <map znear="{DEPTH_NEAR_M:g}" zfar="{DEPTH_FAR_M:g}"/>
     <quality shadowsize="1024" numslices="48" numstacks="24"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
   </visual>

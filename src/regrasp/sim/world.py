@@ -20,10 +20,10 @@ from regrasp.sim.gelsight import GelSight, contact_mask
 from regrasp.sim.objects import ObjectSet, ObjectSpec
 from regrasp.sim.render import OffscreenRenderer, geom_groups
 from regrasp.sim.scene import (
+    DEFAULT_PATCH_RADIUS_M,
     GROUP_GRIPPER,
     GROUP_OBJECT,
     GROUP_TABLE,
-    DEFAULT_PATCH_RADIUS_M,
     OBJECT_GEOM_PREFIX,
     build_mjcf,
     pad_pair_friction,
@@ -70,21 +70,29 @@ class World:
         self._background = {s: self._gelsight[s].no_contact_frame() for s in SIDES}
         self._force_cmd_n = 0.0
         cam = self.config.camera
-        self.rgb_intrinsics = Intrinsics.from_fovy(cam.fovy_deg, cam.rgb_height_px,
-                                                   cam.rgb_width_px)  # fmt: skip
-        self.depth_intrinsics = Intrinsics.from_fovy(cam.fovy_deg, cam.depth_height_px,
-                                                     cam.depth_width_px)  # fmt: skip
+        self.rgb_intrinsics = Intrinsics.from_fovy(
+            cam.fovy_deg, cam.rgb_height_px, cam.rgb_width_px
+        )
+        self.depth_intrinsics = Intrinsics.from_fovy(
+            cam.fovy_deg, cam.depth_height_px, cam.depth_width_px
+        )
 
     # ---------------------------------------------------------------- setup
-    def reset(self, object_name: str, object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
-              gripper_pose: tuple[float, float, float, float] | None = None) -> None:  # fmt: skip
+    def reset(
+        self,
+        object_name: str,
+        object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        gripper_pose: tuple[float, float, float, float] | None = None,
+    ) -> None:
         """Place ``object_name`` upright at (x, y, yaw) on the table, the open gripper above it."""
         spec = self.objects.get(object_name)
         x, y, yaw = (float(v) for v in object_pose)
         ws = self.config.workspace
         if not all(map(math.isfinite, (x, y, yaw))):
             raise ValueError(f"object pose must be finite, got {object_pose}")
-        if not (ws.x_range_m[0] <= x <= ws.x_range_m[1] and ws.y_range_m[0] <= y <= ws.y_range_m[1]):
+        if not (
+            ws.x_range_m[0] <= x <= ws.x_range_m[1] and ws.y_range_m[0] <= y <= ws.y_range_m[1]
+        ):
             raise ValueError(f"object position ({x:.3f}, {y:.3f}) m is outside the workspace")
         if gripper_pose is not None:
             self.check_pose(gripper_pose)
@@ -93,6 +101,7 @@ class World:
         model = mujoco.MjModel.from_xml_string(xml)
         self.close_renderer()
         self.model, self.data, self._object = model, mujoco.MjData(model), spec
+        self._object_pose = (x, y, yaw)
         self._renderer = OffscreenRenderer(model)
         self._tactile_renderer = OffscreenRenderer(model, tessellation=TACTILE_TESSELLATION)
         self._ids()
@@ -108,30 +117,51 @@ class World:
     def _ids(self) -> None:
         m = self.model
         name2id = mujoco.mj_name2id
-        self._act_ee = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
-                                 for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")])  # fmt: skip
-        self._act_fingers = np.array([name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"finger_{s}")
-                                      for s in SIDES])  # fmt: skip
-        self._qpos_ee = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
-                                  for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")])  # fmt: skip
-        self._qpos_fingers = np.array([m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
-                                                              f"finger_{s}")] for s in SIDES])  # fmt: skip
-        self._dof_fingers = np.array([m.jnt_dofadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT,
-                                                            f"finger_{s}")] for s in SIDES])  # fmt: skip
+        self._act_ee = np.array(
+            [
+                name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+                for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")
+            ]
+        )
+        self._act_fingers = np.array(
+            [name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"finger_{s}") for s in SIDES]
+        )
+        self._qpos_ee = np.array(
+            [
+                m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")
+            ]
+        )
+        self._qpos_fingers = np.array(
+            [m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"finger_{s}")] for s in SIDES]
+        )
+        self._dof_fingers = np.array(
+            [m.jnt_dofadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"finger_{s}")] for s in SIDES]
+        )
         self._obj_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
         self._obj_geoms = {i for i in range(m.ngeom) if m.geom_bodyid[i] == self._obj_body}
         self._pad = {s: name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"pad_{s}") for s in SIDES}
         self._finger_geoms = {
-            s: {i for i in range(m.ngeom)
-                if m.geom_bodyid[i] == name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"finger_{s}")}
+            s: {
+                i
+                for i in range(m.ngeom)
+                if m.geom_bodyid[i] == name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"finger_{s}")
+            }
             for s in SIDES
-        }  # fmt: skip
+        }
         self._cam_front = name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "front")
-        self._pairs = {s: [p for p in range(m.npair)
-                           if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_PAIR, p).startswith(f"pad_{s}_")]
-                       for s in SIDES}  # fmt: skip
-        assert all(f"{OBJECT_GEOM_PREFIX}" in mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-                   for g in self._obj_geoms)  # fmt: skip
+        self._pairs = {
+            s: [
+                p
+                for p in range(m.npair)
+                if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_PAIR, p).startswith(f"pad_{s}_")
+            ]
+            for s in SIDES
+        }
+        assert all(
+            f"{OBJECT_GEOM_PREFIX}" in mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+            for g in self._obj_geoms
+        )
 
     def _require_reset(self) -> None:
         if self.data is None:
@@ -224,11 +254,16 @@ class World:
         mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
         return {
             "object_name": self._object.name,
+            "object_pose": self._object_pose,
             "physics": state,
             # The finger drive's mode lives in the model: gain, velocity bias, force limit.
-            "finger_drive": np.array([self.model.actuator_gainprm[self._act_fingers[0], 0],
-                                      self.model.actuator_biasprm[self._act_fingers[0], 2],
-                                      self.model.actuator_forcerange[self._act_fingers[0], 1]]),
+            "finger_drive": np.array(
+                [
+                    self.model.actuator_gainprm[self._act_fingers[0], 0],
+                    self.model.actuator_biasprm[self._act_fingers[0], 2],
+                    self.model.actuator_forcerange[self._act_fingers[0], 1],
+                ]
+            ),
             "force_command_n": self._force_cmd_n,
             "pair_friction": self.model.pair_friction.copy(),
             "background_left": self._background["left"].copy(),
@@ -237,10 +272,14 @@ class World:
 
     def reset_to(self, state: dict) -> None:
         """Restore a state from get_state() (the object's model is rebuilt when it differs)."""
-        if self._object is None or self._object.name != state["object_name"]:
-            self.reset(state["object_name"])
-        mujoco.mj_setState(self.model, self.data, np.asarray(state["physics"]),
-                           mujoco.mjtState.mjSTATE_INTEGRATION)  # fmt: skip
+        pose = tuple(state["object_pose"])
+        if self._object is None or (self._object.name, self._object_pose) != (
+            state["object_name"],
+            pose,
+        ):
+            self.reset(state["object_name"], pose)
+        physics = np.asarray(state["physics"])
+        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
         gain, bias, limit = np.asarray(state["finger_drive"], dtype=float)
         self.model.actuator_gainprm[self._act_fingers, 0] = gain
         self.model.actuator_biasprm[self._act_fingers, 2] = bias
@@ -248,7 +287,9 @@ class World:
         self._force_cmd_n = float(state["force_command_n"])
         self.model.pair_friction[:] = state["pair_friction"]
         self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
-        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)  # derived quantities (contacts, sensors)
+        # mj_forward rewrote the solver's warm start: put it back for a bit-exact replay.
+        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
 
     # ---------------------------------------------------------------- checks
     def check_pose(self, pose) -> np.ndarray:
@@ -258,11 +299,13 @@ class World:
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"gripper pose must be finite, got {arr.tolist()}")
         ws = self.config.workspace
-        for value, (lo, hi), axis in zip(arr[:3], (ws.x_range_m, ws.y_range_m, ws.z_range_m),
-                                         "xyz"):  # fmt: skip
+        for value, (lo, hi), axis in zip(
+            arr[:3], (ws.x_range_m, ws.y_range_m, ws.z_range_m), "xyz", strict=True
+        ):
             if not lo <= value <= hi:
-                raise ValueError(f"gripper {axis} = {value:.4f} m is outside the workspace "
-                                 f"[{lo}, {hi}] m")  # fmt: skip
+                raise ValueError(
+                    f"gripper {axis} = {value:.4f} m is outside the workspace [{lo}, {hi}] m"
+                )
         if abs(arr[3]) > 2 * math.pi:
             raise ValueError(f"gripper yaw = {arr[3]:.3f} rad is outside [-2pi, 2pi]")
         return arr
@@ -271,8 +314,9 @@ class World:
         g = self.config.gripper
         f = float(force_n)
         if not math.isfinite(f) or not g.min_force_n <= f <= g.max_force_n:
-            raise ValueError(f"grasping force must be within [{g.min_force_n}, {g.max_force_n}] N,"
-                             f" got {force_n}")  # fmt: skip
+            raise ValueError(
+                f"grasping force must be within [{g.min_force_n}, {g.max_force_n}] N, got {force_n}"
+            )
         return f
 
     # ---------------------------------------------------------------- physics
@@ -285,7 +329,7 @@ class World:
         dof = self.model.body_dofadr[self._obj_body]
         self._step_for(0.2)
         for _ in range(int(max_s / 0.1)):
-            speed = np.abs(self.data.qvel[dof:dof + 6])
+            speed = np.abs(self.data.qvel[dof : dof + 6])
             if speed[:3].max() < 2e-3 and speed[3:].max() < 2e-2:
                 break
             self._step_for(0.1)
@@ -372,7 +416,9 @@ class World:
         cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
         grip = self.grip()
         force = grip.force_left_n if side == "left" else grip.force_right_n
-        return float(contact_mask(cfg, self.tactile_depth(side), force, self.object.softness).mean())
+        return float(
+            contact_mask(cfg, self.tactile_depth(side), force, self.object.softness).mean()
+        )
 
     def _set_pad_friction(self, side: str, mu: float, patch_radius_m: float) -> None:
         self.model.pair_friction[self._pairs[side]] = pad_pair_friction(mu, patch_radius_m)
@@ -425,8 +471,9 @@ class World:
         """Orthographic depth (m) seen from behind one gel: objects only."""
         self._require_reset()
         cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
-        return self._tactile_renderer.depth(self.data, f"gelsight_{side}", cfg.height_px,
-                                            cfg.width_px, geom_groups(GROUP_OBJECT, 1))  # fmt: skip
+        return self._tactile_renderer.depth(
+            self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px, geom_groups(GROUP_OBJECT, 1)
+        )
 
     def tactile_image(self, side: str) -> np.ndarray:
         grip = self.grip()
@@ -440,22 +487,30 @@ class World:
     def front_rgb(self) -> np.ndarray:
         self._require_reset()
         c = self.config.camera
-        return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px,
-                                  geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER))  # fmt: skip
+        return self._renderer.rgb(
+            self.data,
+            "front",
+            c.rgb_height_px,
+            c.rgb_width_px,
+            geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER),
+        )
 
     def front_depth(self, show_gripper: bool = True) -> np.ndarray:
         """Metric depth (m) of the front camera; without the gripper for point clouds."""
         self._require_reset()
         c = self.config.camera
         groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
-        return self._renderer.depth(self.data, "front", c.depth_height_px, c.depth_width_px,
-                                    geom_groups(*groups))  # fmt: skip
+        return self._renderer.depth(
+            self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
+        )
 
     def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(position (3,), orientation (3, 3)) of the front camera in the world."""
         self._require_reset()
-        return (self.data.cam_xpos[self._cam_front].copy(),
-                self.data.cam_xmat[self._cam_front].reshape(3, 3).copy())  # fmt: skip
+        return (
+            self.data.cam_xpos[self._cam_front].copy(),
+            self.data.cam_xmat[self._cam_front].reshape(3, 3).copy(),
+        )
 
     def object_point_cloud(self) -> np.ndarray:
         """The object's points in the world frame (m) from the front depth camera, table
@@ -470,14 +525,16 @@ class World:
             "rgb": self.front_rgb(),
             "depth": self.front_depth(),
             "tactile_left": self._gelsight["left"].render(
-                self.tactile_depth("left"), grip.force_left_n, self.object.softness),
+                self.tactile_depth("left"), grip.force_left_n, self.object.softness
+            ),
             "tactile_right": self._gelsight["right"].render(
-                self.tactile_depth("right"), grip.force_right_n, self.object.softness),
+                self.tactile_depth("right"), grip.force_right_n, self.object.softness
+            ),
             "tactile_left_background": self.tactile_background("left"),
             "tactile_right_background": self.tactile_background("right"),
             "pose": self.pose(),
             "force": np.array([self._force_cmd_n], dtype=np.float32),
-        }  # fmt: skip
+        }
 
     def close_renderer(self) -> None:
         for r in (self._renderer, self._tactile_renderer):

@@ -1,0 +1,101 @@
+"""The `regrasp` command line: objects list and sim-demo, including their errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from regrasp.cli.main import main
+
+TEST_OBJECTS = str(Path(__file__).parents[1] / "data" / "test_objects.yaml")
+
+
+def test_objects_list_builtin(capsys):
+    assert main(["objects", "list", "easy"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].split() == ["name", "shape", "mass_g", "friction", "softness"]
+    assert len(lines) == 1 + 11 + 1
+    assert lines[1].split()[:3] == ["green_tea_cup", "cylinder", "215.0"]
+
+
+def test_objects_list_invalid_file_exits_nonzero_naming_the_field(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "objects:\n  - {name: mug, shape: cylinder, size: [0.03, 0.04], mass: 0, friction: 0.5}\n"
+    )
+    assert main(["objects", "list", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "object 'mug'" in err and "field 'mass'" in err and str(bad) in err
+
+
+def test_objects_list_unknown_set(capsys):
+    assert main(["objects", "list", "kitchen"]) == 2
+    assert "unknown object set 'kitchen'" in capsys.readouterr().err
+
+
+def test_sim_demo_writes_the_pictures(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert (
+        main(
+            [
+                "sim-demo",
+                "--objects",
+                TEST_OBJECTS,
+                "--object",
+                "cup",
+                "--out",
+                str(out),
+                "--force",
+                "15",
+            ]
+        )
+        == 0
+    )
+    assert "held" in capsys.readouterr().out
+    grasp = np.asarray(Image.open(out / "grasp.png"))
+    assert grasp.ndim == 3 and grasp.shape[1] > 4 * grasp.shape[0]  # five tiles side by side
+    for side in ("left", "right"):
+        tac = np.asarray(Image.open(out / f"tactile_{side}.png"))
+        diff = np.asarray(Image.open(out / f"tactile_{side}_diff.png"))
+        assert tac.shape == (120, 160, 3) and diff.max() > 20  # the contact shows
+    summary = json.loads((out / "sim_demo.json").read_text())
+    assert summary["held_after_4s"] is True
+    assert summary["config"]["gelsight_left"]["calibration"] == "gelsight"
+    assert not list(out.glob("*.tmp"))
+
+
+def test_sim_demo_bad_input_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert (
+        main(
+            [
+                "sim-demo",
+                "--objects",
+                TEST_OBJECTS,
+                "--object",
+                "cup",
+                "--out",
+                str(out),
+                "--force",
+                "40",
+            ]
+        )
+        == 2
+    )
+    assert "within [4.0, 25.0] N" in capsys.readouterr().err
+    assert (
+        main(["sim-demo", "--objects", TEST_OBJECTS, "--object", "teapot", "--out", str(out)]) == 2
+    )
+    assert "no object named 'teapot'" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_console_script_is_installed():
+    exe = Path(sys.executable).with_name("regrasp")
+    result = subprocess.run([str(exe), "--help"], capture_output=True, text=True, check=True)
+    assert "sim-demo" in result.stdout and "objects" in result.stdout

@@ -1,0 +1,127 @@
+"""Gymnasium conformance in the spirit of dm_control's suite tests and gymnasium's check_env."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import regrasp.sim  # noqa: F401  (registers regrasp/Regrasp-v0)
+from regrasp.sim.env import OBS_KEYS, RegraspEnv
+
+ACTION = np.array([0.005, -0.004, -0.003, 0.1, 12.0, 0.0], dtype=np.float32)
+LIFT = np.array([0.0, 0.0, 0.0, 0.0, 20.0, 1.0], dtype=np.float32)
+
+
+@pytest.fixture(scope="module")
+def env(test_objects):
+    e = RegraspEnv(objects=test_objects, max_regrasps=3)
+    yield e
+    e.close()
+
+
+def _assert_obs_valid(env, obs):
+    assert set(obs) == set(OBS_KEYS)
+    assert env.observation_space.contains(obs)
+    for key, value in obs.items():
+        space = env.observation_space[key]
+        assert value.dtype == space.dtype and value.shape == space.shape, key
+        assert np.all(np.isfinite(value)), key
+
+
+def test_registered_and_makeable(test_objects):
+    e = gym.make("regrasp/Regrasp-v0", objects=test_objects)
+    assert isinstance(e.unwrapped, RegraspEnv)
+    e.close()
+
+
+def test_gymnasium_check_env(env):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env, skip_render_check=True)
+    # Actions are in physical units (m, rad, N) on purpose; anything else is a finding.
+    others = [str(w.message) for w in caught if "symmetric and normalized" not in str(w.message)]
+    assert not others, others
+
+
+def test_observations_match_spec_vary_and_do_not_share_memory(env):
+    obs0, info = env.reset(seed=1, options={"object": "cup"})
+    _assert_obs_valid(env, obs0)
+    assert info["object"] == "cup"
+    assert obs0["force"][0] == 0.0  # starts with open fingers
+    obs1, reward, terminated, truncated, info = env.step(ACTION)
+    _assert_obs_valid(env, obs1)
+    assert reward == 0.0 and not terminated and not truncated
+    assert obs1["force"][0] == pytest.approx(12.0)
+    assert not np.array_equal(obs0["tactile_left"], obs1["tactile_left"])  # now in contact
+    assert not np.array_equal(obs0["pose"], obs1["pose"])
+    for key in OBS_KEYS:
+        assert not np.shares_memory(obs0[key], obs1[key]), key
+    snapshot = {k: v.copy() for k, v in obs1.items()}
+    obs2, *_ = env.step(ACTION)
+    for key in OBS_KEYS:  # stepping never writes into an observation already returned
+        np.testing.assert_array_equal(obs1[key], snapshot[key])
+        assert not np.shares_memory(obs1[key], obs2[key])
+
+
+def test_lift_terminates_with_the_outcome(env):
+    env.reset(
+        seed=2,
+        options={
+            "object": "cup",
+            "object_pose": (0.0, 0.0, 0.0),
+            "gripper_pose": (0.0, 0.0, 0.05, 0.0),
+        },
+    )
+    _, reward, terminated, truncated, info = env.step(LIFT)
+    assert terminated and not truncated and reward == 1.0 and info["success"] is True
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(ACTION)
+
+
+def test_regrasp_limit_truncates(env):
+    env.reset(seed=5, options={"object": "ball"})
+    flags = [env.step(np.array([0, 0, 0, 0.05, 8.0, 0.0], np.float32))[3] for _ in range(3)]
+    assert flags == [False, False, True]
+
+
+def test_same_seed_same_trajectory(env):
+    def run(seed):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(2):
+            out.append(env.step(ACTION)[0])
+        return out
+
+    a, b, c = run(11), run(11), run(12)
+    for oa, ob in zip(a, b, strict=True):
+        for key in OBS_KEYS:
+            np.testing.assert_array_equal(oa[key], ob[key], err_msg=key)
+    assert not np.array_equal(a[0]["rgb"], c[0]["rgb"])
+
+
+@pytest.mark.parametrize(
+    "action, match",
+    [
+        ([0.03, 0, 0, 0, 10, 0], "dx_m = 0.03 is outside"),
+        ([0, 0, 0, 0.5, 10, 0], "dyaw_rad"),
+        ([0, 0, 0, 0, 3.0, 0], "force_n = 3 is outside"),
+        ([0, 0, 0, 0, float("nan"), 0], "finite"),
+        ([0, 0, 0, 0, 10], "shape"),
+        ([0, 0, -0.02, 0, 10, 0], "outside the workspace"),
+    ],
+)
+def test_bad_actions_raise_and_leave_state_unchanged(env, action, match):
+    env.reset(seed=3, options={"object": "cup", "gripper_pose": (0.0, 0.0, 0.025, 0.0)})
+    before = env.unwrapped.world.get_state()["physics"].copy()
+    with pytest.raises(ValueError, match=match):
+        env.step(np.asarray(action, dtype=np.float32))
+    np.testing.assert_array_equal(env.unwrapped.world.get_state()["physics"], before)
+
+
+def test_unknown_reset_option_is_an_error(env):
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"objekt": "cup"})

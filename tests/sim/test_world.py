@@ -1,0 +1,178 @@
+"""The world's physics, sensors and commands, measured in the simulation itself."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from regrasp.sim.gelsight import contact_mask
+
+
+def grasp(world, name, z, force, dx=0.0, dyaw=0.0, lift=True):
+    world.reset(name, (0.0, 0.0, 0.0))
+    world.move_to([dx, 0.0, z, dyaw])
+    world.close(force)
+    return world.lift_and_hold() if lift else None
+
+
+@pytest.mark.parametrize("force_n", [4.0, 10.0, 18.0, 25.0])
+def test_force_control_pad_force_within_15_percent(world, force_n):
+    grasp(world, "cup", 0.05, force_n, lift=False)
+    grip = world.grip()
+    assert grip.touch_left and grip.touch_right
+    for measured in (grip.force_left_n, grip.force_right_n):
+        assert measured == pytest.approx(force_n, rel=0.15)
+    assert world.force_command_n == force_n
+    # ... and it keeps pressing with that force while the object is lifted and held.
+    assert world.lift_and_hold()
+    grip = world.grip()
+    assert (grip.force_left_n + grip.force_right_n) / 2 == pytest.approx(force_n, rel=0.15)
+
+
+def test_opening_range(world):
+    world.reset("cup")
+    assert world.opening_m() == pytest.approx(0.110, abs=2e-3)
+    world.move_to([0.15, 0.15, 0.1, 0.0])  # nothing between the fingers
+    world.close(10.0)
+    assert world.opening_m() < 0.002
+
+
+def test_heavy_slippery_object_low_force_fails_high_force_holds(world):
+    assert not grasp(world, "heavy_slippery", 0.06, 5.0)
+    assert grasp(world, "heavy_slippery", 0.06, 20.0)
+
+
+def test_tall_object_low_force_fails_near_top_not_near_com(world):
+    """Near the top edge the gel covers less of the object, so it holds less (elastomer
+    friction grows with contact area): 4 N holds at the centre of mass, not at the top."""
+    rng = np.random.default_rng(0)
+    at_com = [grasp(world, "tall_box", 0.10, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
+    at_top = [grasp(world, "tall_box", 0.198, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
+    assert sum(at_top) < sum(at_com)
+    assert sum(at_com) >= 3
+    assert grasp(world, "tall_box", 0.198, 12.0)  # a firmer grasp holds at the top too
+
+
+def test_grasp_that_misses_fails(world):
+    assert not grasp(world, "cup", 0.05, 15.0, dx=0.08)
+
+
+def test_bumping_into_the_object_pushes_it(world):
+    """Motions are physical trajectories, not teleports."""
+    world.reset("cup", (0.0, 0.0, 0.0))
+    world.move_to([0.0, 0.13, 0.03, 0.0])  # fingers open along y, both beside the cup
+    start = world.object_position()
+    world.move_to([0.0, -0.06, 0.03, 0.0])  # the right finger sweeps through the cup
+    assert np.linalg.norm(world.object_position()[:2] - start[:2]) > 0.02
+
+
+def test_tactile_contact_is_localised_where_the_object_touches(world):
+    """A marble grasped 3 mm off the pad centre sideways and 1.5 mm high prints there."""
+    world.reset("marble", (0.0, 0.0, 0.0))
+    p = world.object_position()
+    world.move_to([p[0] + 0.003, p[1], p[2] + 0.0015, 0.0])
+    grip = world.close(4.0)
+    cfg = world.config.gelsight_left
+    px_mm = 14.16 / cfg.height_px
+    # Each camera looks at the other finger: image right is world -x on the left pad, +x on
+    # the right pad; image up is world up. The marble is at x = -3 mm from the pad centre.
+    expected_col_mm = {"left": 3.0, "right": -3.0}
+    for side, force in (("left", grip.force_left_n), ("right", grip.force_right_n)):
+        depth = world.tactile_depth(side)
+        mask = contact_mask(cfg, depth, force, 0.0)
+        img, bg = world.tactile_image(side), world.tactile_background(side)
+        diff = np.abs(img.astype(int) - bg.astype(int)).sum(axis=-1)
+        rows, cols = np.nonzero(mask)
+        assert 0.02 < mask.mean() < 0.5
+        row_mm = (rows.mean() - (cfg.height_px - 1) / 2) * px_mm  # + is down
+        col_mm = (cols.mean() - (cfg.width_px - 1) / 2) * px_mm
+        assert row_mm == pytest.approx(1.5, abs=0.7), side
+        assert col_mm == pytest.approx(expected_col_mm[side], abs=0.7), side
+        near = ndimage.binary_dilation(mask, iterations=12)
+        assert diff[~near].mean() < 1.0
+        assert diff[mask].mean() > 5 * max(diff[~near].mean(), 1.0)
+        assert diff[near].sum() / diff.sum() > 0.95
+
+
+def test_background_is_the_pre_contact_frame(world):
+    world.reset("cup")
+    world.move_to([0.0, 0.0, 0.05, 0.0])
+    before = world.tactile_image("left")
+    world.close(12.0)
+    np.testing.assert_array_equal(world.tactile_background("left"), before)
+    assert np.abs(world.tactile_image("left").astype(int) - before).mean() > 1.0
+
+
+def test_point_cloud_locates_the_object(world):
+    world.reset("tall_box", (0.05, -0.03, 0.3))
+    pts = world.object_point_cloud()
+    assert len(pts) > 50
+    assert np.median(pts[:, 0]) == pytest.approx(0.05, abs=0.02)  # front face is seen: biased
+    assert np.median(pts[:, 1]) == pytest.approx(-0.03, abs=0.01)
+    assert np.percentile(pts[:, 2], 99.7) == pytest.approx(0.20, abs=0.006)
+    assert pts[:, 2].min() > 0.0  # table removed
+
+
+def test_invalid_commands_raise_and_change_nothing(world):
+    world.reset("cup")
+    world.move_to([0.0, 0.0, 0.05, 0.0])
+    before = world.get_state()
+    bad_calls = [
+        lambda: world.close(3.0),
+        lambda: world.close(25.5),
+        lambda: world.close(float("nan")),
+        lambda: world.move_to([0.0, 0.0, float("nan"), 0.0]),
+        lambda: world.move_to([0.5, 0.0, 0.05, 0.0]),
+        lambda: world.move_to([0.0, 0.0, 0.005, 0.0]),
+        lambda: world.move_to([0.0, 0.0, 0.05]),
+        lambda: world.move_relative(0.0, 0.0, 1.0, 0.0),
+        lambda: world.move_relative(0.0, float("inf"), 0.0, 0.0),
+    ]
+    for call in bad_calls:
+        with pytest.raises(ValueError):
+            call()
+    after = world.get_state()
+    np.testing.assert_array_equal(before["physics"], after["physics"])
+    with pytest.raises(ValueError, match=r"within \[4.0, 25.0\] N"):
+        world.close(30)
+    with pytest.raises(KeyError, match="no object named 'missing'"):
+        world.reset("missing")
+
+
+def _episode(world, seed):
+    rng = np.random.default_rng(seed)
+    world.reset("cup", (rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-3, 3)))
+    p = world.object_position()
+    world.move_to([p[0] + rng.uniform(-0.01, 0.01), p[1], 0.04, rng.uniform(-1, 1)])
+    world.close(rng.uniform(4, 25))
+    obs = world.observe()
+    world.open()
+    world.move_relative(0.0, 0.0, 0.01, 0.1)
+    world.close(8.0)
+    return obs, world.lift_and_hold(), world.get_state()["physics"]
+
+
+def test_same_seed_same_trajectory(world):
+    obs_a, held_a, phys_a = _episode(world, 3)
+    obs_b, held_b, phys_b = _episode(world, 3)
+    assert held_a == held_b
+    np.testing.assert_array_equal(phys_a, phys_b)
+    for key in obs_a:
+        np.testing.assert_array_equal(obs_a[key], obs_b[key], err_msg=key)
+    _, _, phys_c = _episode(world, 4)
+    assert not np.array_equal(phys_a, phys_c)
+
+
+def test_get_state_reset_to_replays_exactly(world):
+    world.reset("cup", (0.01, 0.0, 0.2))
+    world.move_to([0.01, 0.0, 0.05, 0.3])
+    world.close(9.0)
+    state = world.get_state()
+    held = world.lift_and_hold()
+    end = world.get_state()["physics"]
+    world.reset("ball")  # elsewhere entirely, another model
+    world.reset_to(state)
+    np.testing.assert_array_equal(world.tactile_background("left"), state["background_left"])
+    assert world.lift_and_hold() == held
+    np.testing.assert_array_equal(world.get_state()["physics"], end)

@@ -172,7 +172,8 @@ def _finger_xml(side: str, cfg: SimConfig) -> str:
         <inertial pos="0 {s * 0.01:.6g} 0.03" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
         <geom name="pad_{side}" type="box" size="{_fmt(pad_half)}"
               pos="0 {s * PAD_THICKNESS_M / 2:.6g} 0" group="{GROUP_GRIPPER}"
-              rgba="0.85 0.85 0.8 1" condim="4" contype="{CONTACT_PAD}" conaffinity="{CONTACT_PAD}"/>
+              rgba="0.85 0.85 0.8 1" condim="4"
+              contype="{CONTACT_PAD}" conaffinity="{CONTACT_PAD}"/>
         <geom name="finger_{side}_link" type="box" size="{_fmt(finger_half)}"
               pos="{_fmt(finger_pos)}" group="{GROUP_GRIPPER}" rgba="0.25 0.25 0.28 1"/>
         <camera name="gelsight_{side}" pos="0 {s * GEL_CAMERA_BACKOFF_M:.6g} 0" xyaxes="{xyaxes}"

@@ -95,6 +95,48 @@ def test_sim_demo_bad_input_writes_nothing(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_sim_demo_resolution_and_per_sensor_calibration(tmp_path):
+    out = tmp_path / "hi"
+    args = [
+        "sim-demo",
+        "--objects",
+        TEST_OBJECTS,
+        "--object",
+        "ball",
+        "--out",
+        str(out),
+        "--tactile-size",
+        "240x320",
+        "--calibration",
+        "gelsight",
+        "gelsight_mini",
+    ]
+    assert main(args) == 0
+    left = np.asarray(Image.open(out / "tactile_left_background.png")).astype(int)
+    right = np.asarray(Image.open(out / "tactile_right_background.png")).astype(int)
+    assert left.shape == right.shape == (240, 320, 3)
+    assert np.abs(left - right).mean() > 2  # two different gels
+    summary = json.loads((out / "sim_demo.json").read_text())
+    assert summary["config"]["gelsight_right"]["calibration"] == "gelsight_mini"
+
+
+def test_sim_demo_rejects_a_size_that_breaks_the_calibration(tmp_path, capsys):
+    args = [
+        "sim-demo",
+        "--objects",
+        TEST_OBJECTS,
+        "--object",
+        "ball",
+        "--out",
+        str(tmp_path / "x"),
+        "--tactile-size",
+        "100x100",
+    ]
+    assert main(args) == 2
+    assert "3:4 aspect" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
 def test_console_script_is_installed():
     exe = Path(sys.executable).with_name("regrasp")
     result = subprocess.run([str(exe), "--help"], capture_output=True, text=True, check=True)

@@ -6,16 +6,16 @@ import json
 import math
 import os
 import tempfile
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
-from regrasp.sim.config import SimConfig
+from regrasp.sim.config import CALIBRATIONS, SimConfig
 from regrasp.sim.montage import montage, tactile_difference
 from regrasp.sim.objects import load_object_set
-from regrasp.sim.world import World
+from regrasp.sim.world import World, with_tactile_resolution
 
 
 def add_parser(sub) -> None:
@@ -31,7 +31,41 @@ def add_parser(sub) -> None:
         help="grasp height as a fraction of the object's height (default 0.5)",
     )
     p.add_argument("--yaw-deg", type=float, default=0.0, help="gripper yaw in degrees")
+    p.add_argument(
+        "--tactile-size",
+        default="120x160",
+        help="GelSight image HxW, 3:4 up to Taxim's native 480x640 (default 120x160)",
+    )
+    p.add_argument(
+        "--calibration",
+        nargs="+",
+        default=["gelsight"],
+        metavar="NAME",
+        help="Taxim calibration of both sensors, or of left then right: "
+        f"{' | '.join(CALIBRATIONS)} (default gelsight)",
+    )
     p.set_defaults(run=run)
+
+
+def _config(args) -> SimConfig:
+    try:
+        h, w = (int(v) for v in args.tactile_size.lower().split("x"))
+    except ValueError:
+        raise ValueError(
+            f"--tactile-size must look like 120x160, got {args.tactile_size!r}"
+        ) from None
+    cals = list(args.calibration)
+    if len(cals) not in (1, 2):
+        raise ValueError("--calibration takes one name (both sensors) or two (left, right)")
+    left, right = (cals * 2)[:2]
+    cfg = with_tactile_resolution(SimConfig(), h, w)
+    cfg = replace(
+        cfg,
+        gelsight_left=replace(cfg.gelsight_left, calibration=left),
+        gelsight_right=replace(cfg.gelsight_right, calibration=right),
+    )
+    cfg.validate()
+    return cfg
 
 
 def _save_png(path: Path, image: np.ndarray, scale: int = 1) -> None:
@@ -48,7 +82,7 @@ def _save_png(path: Path, image: np.ndarray, scale: int = 1) -> None:
 def run(args) -> int:
     objects = load_object_set(args.objects)
     spec = objects.get(args.object)
-    config = SimConfig()
+    config = _config(args)
     world = World(objects, config)
     world.check_force(args.force)
     if not 0.0 < args.height_frac <= 1.0:

@@ -15,6 +15,11 @@ from regrasp.cli.main import main
 TEST_OBJECTS = str(Path(__file__).parents[1] / "data" / "test_objects.yaml")
 
 
+def _demo(out: Path, obj: str = "cup", *extra: str) -> int:
+    """Run `regrasp sim-demo` on the tests' object set in this process (Taxim is cached)."""
+    return main(["sim-demo", "--objects", TEST_OBJECTS, "--object", obj, "--out", str(out), *extra])
+
+
 def test_objects_list_builtin(capsys):
     assert main(["objects", "list", "easy"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
@@ -40,22 +45,7 @@ def test_objects_list_unknown_set(capsys):
 
 def test_sim_demo_writes_the_pictures(tmp_path, capsys):
     out = tmp_path / "demo"
-    assert (
-        main(
-            [
-                "sim-demo",
-                "--objects",
-                TEST_OBJECTS,
-                "--object",
-                "cup",
-                "--out",
-                str(out),
-                "--force",
-                "15",
-            ]
-        )
-        == 0
-    )
+    assert _demo(out, "cup", "--force", "15") == 0
     assert "held" in capsys.readouterr().out
     grasp = np.asarray(Image.open(out / "grasp.png"))
     assert grasp.ndim == 3 and grasp.shape[1] > 4 * grasp.shape[0]  # five tiles side by side
@@ -71,70 +61,25 @@ def test_sim_demo_writes_the_pictures(tmp_path, capsys):
 
 def test_sim_demo_bad_input_writes_nothing(tmp_path, capsys):
     out = tmp_path / "never"
-    assert (
-        main(
-            [
-                "sim-demo",
-                "--objects",
-                TEST_OBJECTS,
-                "--object",
-                "cup",
-                "--out",
-                str(out),
-                "--force",
-                "40",
-            ]
-        )
-        == 2
-    )
+    assert _demo(out, "cup", "--force", "40") == 2
     assert "within [4.0, 25.0] N" in capsys.readouterr().err
-    assert (
-        main(["sim-demo", "--objects", TEST_OBJECTS, "--object", "teapot", "--out", str(out)]) == 2
-    )
+    assert _demo(out, "teapot") == 2
     assert "no object named 'teapot'" in capsys.readouterr().err
+    assert _demo(out, "cup", "--tactile-size", "100x100") == 2
+    assert "3:4 aspect" in capsys.readouterr().err
     assert not out.exists()
 
 
 def test_sim_demo_resolution_and_per_sensor_calibration(tmp_path):
     out = tmp_path / "hi"
-    args = [
-        "sim-demo",
-        "--objects",
-        TEST_OBJECTS,
-        "--object",
-        "ball",
-        "--out",
-        str(out),
-        "--tactile-size",
-        "240x320",
-        "--calibration",
-        "gelsight",
-        "gelsight_mini",
-    ]
-    assert main(args) == 0
+    size = ["--tactile-size", "240x320"]
+    assert _demo(out, "ball", *size, "--calibration", "gelsight", "gelsight_mini") == 0
     left = np.asarray(Image.open(out / "tactile_left_background.png")).astype(int)
     right = np.asarray(Image.open(out / "tactile_right_background.png")).astype(int)
     assert left.shape == right.shape == (240, 320, 3)
     assert np.abs(left - right).mean() > 2  # two different gels
     summary = json.loads((out / "sim_demo.json").read_text())
     assert summary["config"]["gelsight_right"]["calibration"] == "gelsight_mini"
-
-
-def test_sim_demo_rejects_a_size_that_breaks_the_calibration(tmp_path, capsys):
-    args = [
-        "sim-demo",
-        "--objects",
-        TEST_OBJECTS,
-        "--object",
-        "ball",
-        "--out",
-        str(tmp_path / "x"),
-        "--tactile-size",
-        "100x100",
-    ]
-    assert main(args) == 2
-    assert "3:4 aspect" in capsys.readouterr().err
-    assert not (tmp_path / "x").exists()
 
 
 def test_console_script_is_installed():

@@ -33,9 +33,9 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 import regrasp  # noqa: E402, F401  (MUJOCO_GL)
-from regrasp.sim.config import SimConfig  # noqa: E402
+from regrasp.sim.config import SimConfig, with_tactile_resolution  # noqa: E402
 from regrasp.sim.objects import load_object_set  # noqa: E402
-from regrasp.sim.world import World, with_tactile_resolution  # noqa: E402
+from regrasp.sim.world import World  # noqa: E402
 
 
 def cpu_name() -> str:

@@ -10,9 +10,9 @@ objects:
     size: [0.03, 0.03, 0.06]
     mass: 0.4
     friction: 0.25
-  - name: tall_box             # 20 cm tall, 300 g, mu 0.42: 4 N holds only with full gel contact
+  - name: tall_box             # 12 cm tall, 300 g, mu 0.42: 4 N holds only with full gel contact
     shape: box
-    size: [0.02, 0.02, 0.1]
+    size: [0.02, 0.02, 0.06]
     mass: 0.3
     friction: 0.42
   - name: ball

@@ -47,11 +47,11 @@ def test_tall_object_low_force_fails_near_top_not_near_com(world):
     """Near the top edge the gel covers less of the object, so it holds less (elastomer
     friction grows with contact area): 4 N holds at the centre of mass, not at the top."""
     rng = np.random.default_rng(0)
-    at_com = [grasp(world, "tall_box", 0.10, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
-    at_top = [grasp(world, "tall_box", 0.198, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
+    at_com = [grasp(world, "tall_box", 0.06, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
+    at_top = [grasp(world, "tall_box", 0.118, 4.0, dx=rng.uniform(-0.004, 0.004)) for _ in range(4)]
     assert sum(at_top) < sum(at_com)
     assert sum(at_com) >= 3
-    assert grasp(world, "tall_box", 0.198, 12.0)  # a firmer grasp holds at the top too
+    assert grasp(world, "tall_box", 0.118, 12.0)  # a firmer grasp holds at the top too
 
 
 def test_grasp_that_misses_fails(world):
@@ -110,7 +110,7 @@ def test_point_cloud_locates_the_object(world):
     assert len(pts) > 50
     assert np.median(pts[:, 0]) == pytest.approx(0.05, abs=0.02)  # front face is seen: biased
     assert np.median(pts[:, 1]) == pytest.approx(-0.03, abs=0.01)
-    assert np.percentile(pts[:, 2], 99.7) == pytest.approx(0.20, abs=0.006)
+    assert np.percentile(pts[:, 2], 99.7) == pytest.approx(0.12, abs=0.006)
     assert pts[:, 2].min() > 0.0  # table removed
 
 
@@ -176,3 +176,12 @@ def test_get_state_reset_to_replays_exactly(world):
     np.testing.assert_array_equal(world.tactile_background("left"), state["background_left"])
     assert world.lift_and_hold() == held
     np.testing.assert_array_equal(world.get_state()["physics"], end)
+
+
+def test_reset_places_the_object_upright_and_can_place_the_gripper(world):
+    world.reset("tall_box", (0.05, 0.02, 0.7), gripper_pose=(0.05, 0.02, 0.1, 0.7))
+    assert world.object_tilt_rad() < 0.02 and world.object_in_workspace()
+    np.testing.assert_allclose(world.object_position(), [0.05, 0.02, 0.06], atol=1e-3)
+    np.testing.assert_allclose(world.pose(), [0.05, 0.02, 0.1, 0.7], atol=2e-3)
+    with pytest.raises(ValueError, match="outside the workspace"):
+        world.reset("tall_box", (0.5, 0.0, 0.0))

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from regrasp.sim.config import CALIBRATIONS, SimConfig
+from regrasp.sim.config import CALIBRATIONS, SimConfig, with_tactile_resolution
 from regrasp.sim.montage import montage, tactile_difference
 from regrasp.sim.objects import load_object_set
-from regrasp.sim.world import World, with_tactile_resolution
+from regrasp.sim.world import World
 
 
 def add_parser(sub) -> None:

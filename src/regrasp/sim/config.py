@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 # Taxim's GelSight calibration: 640x480 pixels at 0.0295 mm/pixel. Keeping this field of view
 # keeps the optics calibrated; lower resolutions resample the same 18.88 x 14.16 mm area.
@@ -108,3 +108,10 @@ class SimConfig:
         g = self.gripper
         if not 0 < g.min_force_n < g.max_force_n:
             raise ValueError("gripper force range must satisfy 0 < min_force_n < max_force_n")
+
+
+def with_tactile_resolution(cfg: SimConfig, height_px: int, width_px: int) -> SimConfig:
+    """The same config with both GelSights at another resolution."""
+    left = replace(cfg.gelsight_left, height_px=height_px, width_px=width_px)
+    right = replace(cfg.gelsight_right, height_px=height_px, width_px=width_px)
+    return replace(cfg, gelsight_left=left, gelsight_right=right)

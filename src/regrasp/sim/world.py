@@ -9,7 +9,7 @@ Closing is force control: the fingers close at a set speed and press with the co
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -24,7 +24,6 @@ from regrasp.sim.scene import (
     GROUP_GRIPPER,
     GROUP_OBJECT,
     GROUP_TABLE,
-    OBJECT_GEOM_PREFIX,
     build_mjcf,
     pad_pair_friction,
 )
@@ -115,53 +114,27 @@ class World:
             self.move_to(gripper_pose)
 
     def _ids(self) -> None:
+        """Indices into the freshly built model."""
         m = self.model
-        name2id = mujoco.mj_name2id
-        self._act_ee = np.array(
-            [
-                name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
-                for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")
-            ]
-        )
-        self._act_fingers = np.array(
-            [name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"finger_{s}") for s in SIDES]
-        )
-        self._qpos_ee = np.array(
-            [
-                m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
-                for n in ("ee_x", "ee_y", "ee_z", "ee_yaw")
-            ]
-        )
-        self._qpos_fingers = np.array(
-            [m.jnt_qposadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"finger_{s}")] for s in SIDES]
-        )
-        self._dof_fingers = np.array(
-            [m.jnt_dofadr[name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"finger_{s}")] for s in SIDES]
-        )
-        self._obj_body = name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
-        self._obj_geoms = {i for i in range(m.ngeom) if m.geom_bodyid[i] == self._obj_body}
-        self._pad = {s: name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"pad_{s}") for s in SIDES}
-        self._finger_geoms = {
-            s: {
-                i
-                for i in range(m.ngeom)
-                if m.geom_bodyid[i] == name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"finger_{s}")
-            }
-            for s in SIDES
-        }
-        self._cam_front = name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "front")
+        ee = ("ee_x", "ee_y", "ee_z", "ee_yaw")
+        fingers = [f"finger_{s}" for s in SIDES]
+        self._act_ee = np.array([m.actuator(n).id for n in ee])
+        self._act_fingers = np.array([m.actuator(n).id for n in fingers])
+        self._qpos_ee = np.array([m.joint(n).qposadr[0] for n in ee])
+        self._qpos_fingers = np.array([m.joint(n).qposadr[0] for n in fingers])
+        self._dof_fingers = np.array([m.joint(n).dofadr[0] for n in fingers])
+        self._obj_body = m.body("object").id
+
+        def geoms_of(body_id: int) -> set[int]:
+            return set(np.nonzero(m.geom_bodyid == body_id)[0].tolist())
+
+        self._obj_geoms = geoms_of(self._obj_body)
+        self._pad = {s: m.geom(f"pad_{s}").id for s in SIDES}
+        self._finger_geoms = {s: geoms_of(m.body(f"finger_{s}").id) for s in SIDES}
+        self._cam_front = m.camera("front").id
         self._pairs = {
-            s: [
-                p
-                for p in range(m.npair)
-                if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_PAIR, p).startswith(f"pad_{s}_")
-            ]
-            for s in SIDES
+            s: [p for p in range(m.npair) if m.pair(p).name.startswith(f"pad_{s}_")] for s in SIDES
         }
-        assert all(
-            f"{OBJECT_GEOM_PREFIX}" in mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-            for g in self._obj_geoms
-        )
 
     def _require_reset(self) -> None:
         if self.data is None:
@@ -541,10 +514,3 @@ class World:
             if r is not None:
                 r.close()
         self._renderer = self._tactile_renderer = None
-
-
-def with_tactile_resolution(cfg: SimConfig, height_px: int, width_px: int) -> SimConfig:
-    """The same config with both GelSights at another resolution."""
-    left = replace(cfg.gelsight_left, height_px=height_px, width_px=width_px)
-    right = replace(cfg.gelsight_right, height_px=height_px, width_px=width_px)
-    return replace(cfg, gelsight_left=left, gelsight_right=right)

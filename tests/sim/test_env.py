@@ -125,3 +125,14 @@ def test_bad_actions_raise_and_leave_state_unchanged(env, action, match):
 def test_unknown_reset_option_is_an_error(env):
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"objekt": "cup"})
+
+
+def test_render_rgb_array_shows_camera_and_both_gelsights(test_objects):
+    e = RegraspEnv(objects=test_objects, render_mode="rgb_array")
+    e.reset(seed=0, options={"object": "cup"})
+    frame = e.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.shape[1] > 4 * frame.shape[0]  # five tiles side by side
+    e.close()
+    with pytest.raises(ValueError, match="render_mode"):
+        RegraspEnv(objects=test_objects, render_mode="human")

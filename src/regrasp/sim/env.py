@@ -57,11 +57,11 @@ class RegraspEnv(gym.Env):
         max_regrasps: int = 10,
         render_mode: str | None = None,
     ):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.object_set = load_object_set(objects) if isinstance(objects, str) else objects
         self.world = World(self.object_set, config)
         cfg = self.world.config
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.max_regrasps = int(max_regrasps)
         g = cfg.gripper

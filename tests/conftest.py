@@ -10,7 +10,7 @@ import pytest
 import regrasp  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 from regrasp.sim.objects import load_object_set
 
-TEST_OBJECTS = Path(__file__).parent / "data" / "test_objects.yaml"
+TEST_OBJECTS = Path(__file__).parent / "fixtures" / "test_objects.yaml"
 
 
 @pytest.fixture(scope="session")
@@ -25,3 +25,15 @@ def world(test_objects):
     w = World(test_objects)
     yield w
     w.close_renderer()
+
+
+@pytest.fixture(scope="session")
+def small_dataset(tmp_path_factory, test_objects):
+    """Six trials of the tests' objects, collected once, in two shards."""
+    from regrasp.collect.protocol import CollectConfig
+    from regrasp.collect.workers import collect
+
+    out = tmp_path_factory.mktemp("dataset") / "d"
+    cfg = CollectConfig(objects=str(TEST_OBJECTS), seed=7, shard_trials=3)
+    collect(test_objects, 6, out, cfg, progress=False)
+    return out

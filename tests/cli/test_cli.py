@@ -12,7 +12,7 @@ from PIL import Image
 
 from regrasp.cli.main import main
 
-TEST_OBJECTS = str(Path(__file__).parents[1] / "data" / "test_objects.yaml")
+TEST_OBJECTS = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
 
 
 def _demo(out: Path, obj: str = "cup", *extra: str) -> int:

@@ -95,6 +95,16 @@ def test_tactile_contact_is_localised_where_the_object_touches(world):
         assert diff[near].sum() / diff.sum() > 0.95
 
 
+def test_no_pad_force_shows_the_undeformed_gel(world):
+    """The shortcut for an unpressed gel gives what rendering would."""
+    world.reset("cup")
+    world.move_to([0.0, 0.0, 0.05, 0.0])
+    cfg, gel = world.config.gelsight_left, world._gelsight["left"]
+    rendered = gel.render(world.tactile_depth("left"), 0.0, 0.0)
+    np.testing.assert_array_equal(world.tactile_image("left"), rendered)
+    assert cfg.height_px == rendered.shape[0]
+
+
 def test_background_is_the_pre_contact_frame(world):
     world.reset("cup")
     world.move_to([0.0, 0.0, 0.05, 0.0])

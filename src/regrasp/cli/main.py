@@ -6,10 +6,11 @@ import argparse
 import sys
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
-from regrasp.cli import objects_cmd, sim_demo
+from regrasp.cli import collect_cmd, dataset_cmd, objects_cmd, sim_demo
+from regrasp.data.shards import DatasetError
 from regrasp.sim.objects import ObjectSpecError
 
-COMMANDS = (objects_cmd, sim_demo)
+COMMANDS = (objects_cmd, sim_demo, collect_cmd, dataset_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -25,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (ObjectSpecError, KeyError, ValueError, FileNotFoundError) as exc:
+    except (ObjectSpecError, DatasetError, KeyError, ValueError, FileNotFoundError) as exc:
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         print(f"regrasp {args.command}: error: {message}", file=sys.stderr)
         return 2

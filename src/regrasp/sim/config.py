@@ -60,8 +60,8 @@ class CameraConfig:
     rgb_width_px: int = 128
     depth_height_px: int = 128
     depth_width_px: int = 128
-    fovy_deg: float = 45.0
-    pos_m: tuple[float, float, float] = (0.42, 0.0, 0.30)
+    fovy_deg: float = 50.0
+    pos_m: tuple[float, float, float] = (0.48, 0.0, 0.32)
     target_m: tuple[float, float, float] = (0.0, 0.0, 0.04)
 
 

@@ -9,12 +9,15 @@ Closing is force control: the fingers close at a set speed and press with the co
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from regrasp.sim.camera import Intrinsics, object_points
+from regrasp.sim.camera import Intrinsics, depth_to_points, object_points
 from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
 from regrasp.sim.gelsight import GelSight, contact_mask
 from regrasp.sim.objects import ObjectSet, ObjectSpec
@@ -68,6 +71,8 @@ class World:
         }
         self._background = {s: self._gelsight[s].no_contact_frame() for s in SIDES}
         self._force_cmd_n = 0.0
+        # Wall time spent per kind of work since construction (s); benchmarks read it.
+        self.timings_s = {"physics": 0.0, "camera": 0.0, "gelsight": 0.0}
         cam = self.config.camera
         self.rgb_intrinsics = Intrinsics.from_fovy(
             cam.fovy_deg, cam.rgb_height_px, cam.rgb_width_px
@@ -135,6 +140,14 @@ class World:
         self._pairs = {
             s: [p for p in range(m.npair) if m.pair(p).name.startswith(f"pad_{s}_")] for s in SIDES
         }
+
+    @contextmanager
+    def _timed(self, key: str) -> Iterator[None]:
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timings_s[key] += time.perf_counter() - start
 
     def _require_reset(self) -> None:
         if self.data is None:
@@ -295,7 +308,8 @@ class World:
     # ---------------------------------------------------------------- physics
     def _step_for(self, seconds: float) -> None:
         n = max(1, int(round(seconds / self.model.opt.timestep)))
-        mujoco.mj_step(self.model, self.data, n)
+        with self._timed("physics"):
+            mujoco.mj_step(self.model, self.data, n)
 
     def _settle_object(self, max_s: float = 3.0) -> None:
         """Step until the object rests (an unstable shape may tip over first)."""
@@ -335,9 +349,10 @@ class World:
         duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875, 0.05)
         steps_per = max(1, int(round(CONTROL_DT_S / self.model.opt.timestep)))
         n = int(math.ceil(duration / CONTROL_DT_S))
-        for s in _min_jerk(np.arange(1, n + 1) / n):
-            self.data.ctrl[self._act_ee] = start + s * (target - start)
-            mujoco.mj_step(self.model, self.data, steps_per)
+        with self._timed("physics"):
+            for s in _min_jerk(np.arange(1, n + 1) / n):
+                self.data.ctrl[self._act_ee] = start + s * (target - start)
+                mujoco.mj_step(self.model, self.data, steps_per)
         self._step_for(SETTLE_S)
 
     # ---------------------------------------------------------------- commands
@@ -444,14 +459,21 @@ class World:
         """Orthographic depth (m) seen from behind one gel: objects only."""
         self._require_reset()
         cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
-        return self._tactile_renderer.depth(
-            self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px, geom_groups(GROUP_OBJECT, 1)
-        )
+        with self._timed("gelsight"):
+            return self._tactile_renderer.depth(
+                self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px,
+                geom_groups(GROUP_OBJECT, 1),
+            )  # fmt: skip
 
-    def tactile_image(self, side: str) -> np.ndarray:
-        grip = self.grip()
+    def tactile_image(self, side: str, grip: Grip | None = None) -> np.ndarray:
+        """The GelSight image (uint8 H x W x 3) of one side, now."""
+        grip = grip or self.grip()
         force = grip.force_left_n if side == "left" else grip.force_right_n
-        return self._gelsight[side].render(self.tactile_depth(side), force, self.object.softness)
+        if force <= 0.0:  # nothing presses the gel: the image is exactly the undeformed gel
+            return self._gelsight[side].no_contact_frame()
+        depth = self.tactile_depth(side)
+        with self._timed("gelsight"):
+            return self._gelsight[side].render(depth, force, self.object.softness)
 
     def tactile_background(self, side: str) -> np.ndarray:
         """The sensor's frame recorded just before the last close (fingers open)."""
@@ -460,22 +482,19 @@ class World:
     def front_rgb(self) -> np.ndarray:
         self._require_reset()
         c = self.config.camera
-        return self._renderer.rgb(
-            self.data,
-            "front",
-            c.rgb_height_px,
-            c.rgb_width_px,
-            geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER),
-        )
+        groups = geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER)
+        with self._timed("camera"):
+            return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px, groups)
 
     def front_depth(self, show_gripper: bool = True) -> np.ndarray:
         """Metric depth (m) of the front camera; without the gripper for point clouds."""
         self._require_reset()
         c = self.config.camera
         groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
-        return self._renderer.depth(
-            self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
-        )
+        with self._timed("camera"):
+            return self._renderer.depth(
+                self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
+            )
 
     def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(position (3,), orientation (3, 3)) of the front camera in the world."""
@@ -485,9 +504,16 @@ class World:
             self.data.cam_xmat[self._cam_front].reshape(3, 3).copy(),
         )
 
+    def scene_point_cloud(self, max_range_m: float = 2.0) -> np.ndarray:
+        """All points the front depth camera sees within ``max_range_m``, table included, in
+        the world frame (m); the gripper is left out, as if the arm had moved away."""
+        depth = self.front_depth(show_gripper=False)
+        pos, mat = self.front_camera_pose()
+        points = depth_to_points(depth, self.depth_intrinsics, pos, mat)
+        return points[depth.reshape(-1) < max_range_m]
+
     def object_point_cloud(self) -> np.ndarray:
-        """The object's points in the world frame (m) from the front depth camera, table
-        removed; the gripper is left out of this render, as if the arm had moved away."""
+        """The object's points in the world frame (m), table removed by its known height."""
         pos, mat = self.front_camera_pose()
         return object_points(self.front_depth(show_gripper=False), self.depth_intrinsics, pos, mat)
 
@@ -497,12 +523,8 @@ class World:
         return {
             "rgb": self.front_rgb(),
             "depth": self.front_depth(),
-            "tactile_left": self._gelsight["left"].render(
-                self.tactile_depth("left"), grip.force_left_n, self.object.softness
-            ),
-            "tactile_right": self._gelsight["right"].render(
-                self.tactile_depth("right"), grip.force_right_n, self.object.softness
-            ),
+            "tactile_left": self.tactile_image("left", grip),
+            "tactile_right": self.tactile_image("right", grip),
             "tactile_left_background": self.tactile_background("left"),
             "tactile_right_background": self.tactile_background("right"),
             "pose": self.pose(),

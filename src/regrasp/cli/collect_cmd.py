@@ -1,0 +1,55 @@
+"""`regrasp collect`: self-supervised grasp trials into a resumable HDF5 dataset folder."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from regrasp.collect.protocol import CollectConfig
+from regrasp.collect.workers import BACKENDS, collect
+from regrasp.sim.objects import load_object_set
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("collect", help="collect grasp trials into a dataset folder")
+    p.add_argument("--objects", default="train", help="built-in set or object YAML (train)")
+    p.add_argument("--trials", type=int, required=True, help="target number of trials")
+    p.add_argument("--out", type=Path, required=True, help="dataset folder (resumed if present)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes or Ray actors (1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the trial streams (0)")
+    p.add_argument("--backend", choices=BACKENDS, default="local")
+    p.add_argument("--address", default=None, help="Ray cluster address (with --backend ray)")
+    p.add_argument("--shard-trials", type=int, default=20, help="trials per shard file (20)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    if args.shard_trials < 1:
+        raise ValueError(f"--shard-trials must be at least 1, got {args.shard_trials}")
+    objects = load_object_set(args.objects)
+    cfg = CollectConfig(objects=str(args.objects), seed=args.seed, shard_trials=args.shard_trials)
+    start = time.perf_counter()
+    added = collect(objects, args.trials, args.out, cfg, workers=args.workers,
+                    backend=args.backend, address=args.address,
+                    progress=not args.no_progress)  # fmt: skip
+    wall = time.perf_counter() - start
+    if added.trials == 0:
+        print(f"{args.out}: already holds all {args.trials} trials")
+        return 0
+    s = added.seconds
+    busy = sum(s.get(k, 0.0) for k in ("physics", "camera", "gelsight", "writing"))
+    print(
+        f"added {added.trials} trials, {added.examples} examples "
+        f"({added.examples / added.trials:.2f} per trial) in {wall:.0f} s: "
+        f"{added.trials / wall * 3600:,.0f} trials/h with {args.workers} worker(s); "
+        f"success {added.successes / added.trials:.1%}, tactile label agrees "
+        f"{added.label_agree / added.trials:.1%}, "
+        f"{added.bytes / added.examples / 1024:.0f} KiB/example"
+    )
+    if s.get("total"):
+        parts = ", ".join(
+            f"{k} {s[k] / s['total']:.0%}" for k in ("physics", "camera", "gelsight", "writing")
+        )
+        print(f"worker time: {parts}, other {1 - busy / s['total']:.0%}")
+    return 0

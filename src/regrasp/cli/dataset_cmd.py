@@ -1,0 +1,36 @@
+"""`regrasp dataset info DIR [--json]` and `regrasp dataset show DIR --out FILE.png`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from regrasp.data.summary import format_summary, render_grid, summarize
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("dataset", help="inspect a collected dataset")
+    dsub = p.add_subparsers(dest="dataset_command", required=True)
+    info = dsub.add_parser("info", help="counts, success rate, label agreement, size")
+    info.add_argument("dir", type=Path)
+    info.add_argument("--json", action="store_true", help="one JSON object")
+    info.set_defaults(run=run_info)
+    show = dsub.add_parser("show", help="a PNG grid of examples")
+    show.add_argument("dir", type=Path)
+    show.add_argument("--out", type=Path, required=True, help="PNG file to write")
+    show.add_argument("--n", type=int, default=12, help="examples (12)")
+    show.add_argument("--seed", type=int, default=0)
+    show.set_defaults(run=run_show)
+
+
+def run_info(args) -> int:
+    summary = summarize(args.dir)
+    print(json.dumps(summary) if args.json else format_summary(summary))
+    return 0
+
+
+def run_show(args) -> int:
+    if args.n < 1:
+        raise ValueError(f"--n must be at least 1, got {args.n}")
+    print(f"wrote {render_grid(args.dir, args.out, args.n, args.seed)}")
+    return 0

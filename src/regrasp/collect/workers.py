@@ -1,0 +1,214 @@
+"""Run trials into a dataset folder: in this process, in local worker processes, or as Ray
+actors on a cluster. Resumable: finished shards are kept, missing trials are collected.
+
+Trial ids 0..N-1 are split into chunks; each chunk becomes one shard, written by the worker
+that ran it. The output folder must be shared by all workers (a cluster needs a shared file
+system for ``--backend ray``).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import time
+from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from regrasp.collect.protocol import CollectConfig, run_trial
+from regrasp.data.schema import SCHEMA_VERSION
+from regrasp.data.shards import DatasetError, list_shards, read_index, shard_name, write_shard
+from regrasp.sim.objects import ObjectSet
+
+COLLECTION_FILE = "collection.json"
+BACKENDS = ("local", "ray")
+
+
+@dataclass
+class ChunkSummary:
+    trials: int = 0
+    examples: int = 0
+    successes: int = 0
+    label_agree: int = 0  # trials whose tactile label matches the simulator's
+    fallen: int = 0
+    bytes: int = 0
+    seconds: dict[str, float] = field(default_factory=dict)  # physics, camera, gelsight, ...
+
+    def add(self, other: ChunkSummary) -> None:
+        for name in ("trials", "examples", "successes", "label_agree", "fallen", "bytes"):
+            setattr(self, name, getattr(self, name) + getattr(other, name))
+        for key, value in other.seconds.items():
+            self.seconds[key] = self.seconds.get(key, 0.0) + value
+
+
+def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
+    meta = {"schema_version": SCHEMA_VERSION, "collect_config": cfg.to_dict(),
+            "objects_source": objects.source, "objects_sha256": objects.content_sha256}  # fmt: skip
+    return json.loads(json.dumps(meta))  # tuples -> lists, as they read back
+
+
+def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int]:
+    """Create or check the output folder; delete unfinished shards; return finished trial ids.
+
+    A folder collected with another configuration (seed, objects, ranges) is refused rather
+    than mixed."""
+    out.mkdir(parents=True, exist_ok=True)
+    meta = _collection_meta(cfg, objects)
+    path = out / COLLECTION_FILE
+    if path.exists():
+        try:
+            old = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise DatasetError(f"{path}: not valid JSON ({exc})") from exc
+        for key in ("schema_version", "collect_config", "objects_sha256"):
+            if old.get(key) != meta[key]:
+                raise DatasetError(
+                    f"{out} was collected with a different {key.replace('_', ' ')}; "
+                    "resume with the same options, or choose a new --out"
+                )
+    else:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(meta, indent=2))
+        os.replace(tmp, path)
+    for stale in out.glob("shard-*.h5.tmp"):
+        stale.unlink()
+    done: set[int] = set()
+    for shard in list_shards(out):
+        ids = read_index(shard)["trial_id"]
+        dup = done.intersection(ids.tolist())
+        if dup:
+            raise DatasetError(f"{shard}: trial ids {sorted(dup)[:5]} are also in another shard")
+        done.update(int(i) for i in ids)
+    return done
+
+
+def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[int]]:
+    """Missing trial ids below n_trials, in runs of consecutive ids of at most shard_trials."""
+    chunks: list[list[int]] = []
+    for i in range(n_trials):
+        if i in done:
+            continue
+        if chunks and chunks[-1][-1] == i - 1 and len(chunks[-1]) < shard_trials:
+            chunks[-1].append(i)
+        else:
+            chunks.append([i])
+    return chunks
+
+
+class Collector:
+    """Holds one World and turns chunks of trial ids into shards. One per worker."""
+
+    def __init__(self, objects: ObjectSet, cfg: CollectConfig, out: str):
+        import regrasp  # noqa: F401  (MUJOCO_GL before MuJoCo, in a fresh worker process)
+        from regrasp.sim.world import World
+
+        self.cfg, self.out = cfg, Path(out)
+        self.world = World(objects, cfg.sim)
+        self.attrs = {"collect_config": cfg.to_dict(), "objects_sha256": objects.content_sha256,
+                      "objects_source": objects.source}  # fmt: skip
+
+    def run(self, trial_ids: list[int]) -> ChunkSummary:
+        start = time.perf_counter()
+        before = dict(self.world.timings_s)
+        summary = ChunkSummary()
+        examples = []
+        for trial_id in trial_ids:
+            result = run_trial(self.world, trial_id, self.cfg)
+            examples.extend(result.examples)
+            summary.trials += 1
+            summary.successes += int(result.success)
+            summary.fallen += int(result.fallen)
+            ex = result.examples[0]
+            summary.label_agree += int(ex["label_sim"] == ex["label_tactile"])
+        t_write = time.perf_counter()
+        path = self.out / shard_name(trial_ids[0], len(trial_ids))
+        summary.bytes = write_shard(path, examples, {**self.attrs, "trial_ids": trial_ids})
+        summary.examples = len(examples)
+        end = time.perf_counter()
+        summary.seconds = {k: self.world.timings_s[k] - before[k] for k in before}
+        summary.seconds["writing"] = end - t_write
+        summary.seconds["total"] = end - start
+        return summary
+
+
+_COLLECTOR: Collector | None = None
+
+
+def _pool_init(objects: ObjectSet, cfg: CollectConfig, out: str) -> None:
+    global _COLLECTOR
+    _COLLECTOR = Collector(objects, cfg, out)
+
+
+def _pool_run(trial_ids: list[int]) -> ChunkSummary:
+    assert _COLLECTOR is not None
+    return _COLLECTOR.run(trial_ids)
+
+
+def run_local(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
+              workers: int) -> Iterator[ChunkSummary]:  # fmt: skip
+    """Embedded (workers=1, no extra process) or a pool of spawned worker processes."""
+    if workers <= 1:
+        collector = Collector(objects, cfg, str(out))
+        for chunk in chunks:
+            yield collector.run(chunk)
+        return
+    ctx = multiprocessing.get_context("spawn")  # EGL and JAX do not survive fork
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_pool_init,
+                             initargs=(objects, cfg, str(out))) as pool:  # fmt: skip
+        futures = [pool.submit(_pool_run, chunk) for chunk in chunks]
+        for future in as_completed(futures):
+            yield future.result()
+
+
+def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
+            workers: int, address: str | None) -> Iterator[ChunkSummary]:  # fmt: skip
+    """One Ray actor per worker, each with its own World; chunks are handed out as they free."""
+    import ray
+    from ray.util import ActorPool
+
+    started = not ray.is_initialized()
+    if started:
+        kwargs = {"address": address} if address else {"num_cpus": workers}
+        ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
+    try:
+        actor_cls = ray.remote(num_cpus=1)(Collector)
+        actors = [actor_cls.remote(objects, cfg, str(out.resolve())) for _ in range(workers)]
+        pool = ActorPool(actors)
+        yield from pool.map_unordered(lambda actor, chunk: actor.run.remote(chunk), chunks)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, workers: int = 1,
+            backend: str = "local", address: str | None = None,
+            progress: bool = True) -> ChunkSummary:  # fmt: skip
+    """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added."""
+    if n_trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {n_trials}")
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
+    if backend not in BACKENDS:
+        raise ValueError(f"--backend must be one of {BACKENDS}, got {backend!r}")
+    if address and backend != "ray":
+        raise ValueError("--address needs --backend ray")
+    done = prepare_output(out, cfg, objects)
+    chunks = plan_chunks(done, n_trials, cfg.shard_trials)
+    total = ChunkSummary()
+    if not chunks:
+        return total
+    if backend == "ray":
+        results: Iterable[ChunkSummary] = run_ray(chunks, objects, cfg, out, workers, address)
+    else:
+        results = run_local(chunks, objects, cfg, out, workers)
+    from tqdm import tqdm
+
+    todo = sum(map(len, chunks))
+    with tqdm(total=todo, unit="trial", disable=not progress, desc="collect") as bar:
+        for summary in results:
+            total.add(summary)
+            bar.update(summary.trials)
+            bar.set_postfix(success=f"{total.successes / total.trials:.1%}")
+    return total

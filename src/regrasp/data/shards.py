@@ -1,0 +1,130 @@
+"""HDF5 shards: written whole and finalized atomically, so a crash never corrupts one.
+
+A shard is written as ``shard-*.h5.tmp``, flushed, closed and renamed to ``shard-*.h5``; only
+names ending in ``.h5`` are ever read. A killed writer leaves at most a ``.tmp`` behind, which
+the next collection run deletes and redoes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+import regrasp
+from regrasp.data.schema import (
+    ALL_FIELDS,
+    IMAGE_FIELDS,
+    SCHEMA_VERSION,
+    STRING_FIELDS,
+    VECTOR_FIELDS,
+)
+
+SHARD_GLOB = "shard-*.h5"
+COMPRESSION = {"compression": "gzip", "compression_opts": 4}
+
+
+class DatasetError(ValueError):
+    """A dataset folder or shard that cannot be used; the message names the file."""
+
+
+def shard_name(first_trial: int, n_trials: int) -> str:
+    return f"shard-{first_trial:07d}-{n_trials:04d}.h5"
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any]) -> int:
+    """Write ``examples`` (dicts with every schema field) to ``path`` atomically; bytes."""
+    if not examples:
+        raise ValueError("a shard needs at least one example")
+    missing = [f for f in ALL_FIELDS if f not in examples[0]]
+    if missing:
+        raise ValueError(f"examples lack the fields {missing}")
+    tmp = path.with_name(path.name + ".tmp")
+    n = len(examples)
+    with h5py.File(tmp, "w") as f:
+        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["package_version"] = regrasp.__version__
+        for key, value in attrs.items():
+            f.attrs[key] = value if isinstance(value, str | int | float) else json.dumps(value)
+        for name in IMAGE_FIELDS:
+            data = np.stack([e[name] for e in examples]).astype(np.uint8)
+            f.create_dataset(name, data=data, chunks=(1, *data.shape[1:]), **COMPRESSION)
+        for name, (dtype, shape) in VECTOR_FIELDS.items():
+            data = np.asarray([e[name] for e in examples], dtype=dtype).reshape(n, *shape)
+            f.create_dataset(name, data=data)
+        for name, length in STRING_FIELDS.items():
+            values = [str(e[name]).encode("ascii") for e in examples]
+            if max(map(len, values)) > length:
+                raise ValueError(f"{name} longer than {length} characters: {max(values, key=len)}")
+            f.create_dataset(name, data=np.array(values, dtype=f"S{length}"))
+        f.flush()
+    with open(tmp, "rb+") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+    return path.stat().st_size
+
+
+def list_shards(folder: Path) -> list[Path]:
+    return sorted(Path(folder).glob(SHARD_GLOB))
+
+
+def open_shard(path: Path) -> h5py.File:
+    """Open a finalized shard read-only, checking its schema; DatasetError names the file."""
+    try:
+        f = h5py.File(path, "r")
+    except (OSError, ValueError) as exc:
+        raise DatasetError(f"{path}: not a readable HDF5 shard ({exc})") from exc
+    try:
+        version = int(f.attrs.get("schema_version", -1))
+        if version != SCHEMA_VERSION:
+            raise DatasetError(
+                f"{path}: schema version {version}, this regrasp reads version {SCHEMA_VERSION}"
+            )
+        missing = [name for name in ALL_FIELDS if name not in f]
+        if missing:
+            raise DatasetError(f"{path}: missing datasets {missing}")
+        lengths = {f[name].shape[0] for name in ALL_FIELDS}
+        if len(lengths) != 1:
+            raise DatasetError(f"{path}: datasets have different lengths {sorted(lengths)}")
+    except DatasetError:
+        f.close()
+        raise
+    except Exception as exc:  # truncated files fail in many ways inside h5py
+        f.close()
+        raise DatasetError(f"{path}: corrupt shard ({exc})") from exc
+    return f
+
+
+def read_index(path: Path) -> dict[str, np.ndarray]:
+    """The small per-example fields of a shard (no images), decoded."""
+    with open_shard(path) as f:
+        out = {
+            "kind": f["kind"][:].astype(str),
+            "object_name": f["object_name"][:].astype(str),
+            "trial_id": f["trial_id"][:],
+            "label_sim": f["label_sim"][:],
+            "label_tactile": f["label_tactile"][:],
+        }
+        # Read the last image chunk: a truncated file fails here rather than mid-training.
+        try:
+            for name in IMAGE_FIELDS:
+                f[name][-1]
+        except Exception as exc:
+            raise DatasetError(f"{path}: corrupt shard ({exc})") from exc
+    return out

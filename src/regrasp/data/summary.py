@@ -1,0 +1,145 @@
+"""What a dataset folder holds (`regrasp dataset info`) and a picture of it (`dataset show`)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from regrasp.data.schema import KINDS
+from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
+from regrasp.sim.montage import tactile_difference
+
+
+def summarize(root: str | Path) -> dict[str, Any]:
+    """Counts per object and kind, trial success rate, tactile-label agreement, bytes."""
+    root = Path(root)
+    if not root.is_dir():
+        raise DatasetError(f"{root}: no such dataset folder")
+    shards = list_shards(root)
+    if not shards:
+        raise DatasetError(f"{root}: no finalized shard-*.h5 files")
+    kinds, objects, trials = Counter(), Counter(), {}
+    agree_examples = 0
+    n = 0
+    for shard in shards:
+        idx = read_index(shard)
+        n += len(idx["kind"])
+        kinds.update(idx["kind"].tolist())
+        agree_examples += int((idx["label_sim"] == idx["label_tactile"]).sum())
+        grasp = idx["kind"] == "grasp"
+        for t, name, y, yt in zip(idx["trial_id"][grasp], idx["object_name"][grasp],
+                                  idx["label_sim"][grasp], idx["label_tactile"][grasp],
+                                  strict=True):  # fmt: skip
+            trials[int(t)] = (str(name), int(y), int(yt))
+    for name, _, _ in trials.values():
+        objects[name] += 1
+    successes = sum(y for _, y, _ in trials.values())
+    agree = sum(y == yt for _, y, yt in trials.values())
+    total_bytes = sum(p.stat().st_size for p in shards)
+    return {
+        "root": str(root),
+        "examples": n,
+        "trials": len(trials),
+        "examples_per_trial": n / max(1, len(trials)),
+        "objects": dict(sorted(objects.items())),
+        "per_kind": {k: kinds.get(k, 0) for k in KINDS},
+        "success_rate": successes / max(1, len(trials)),
+        "label_agreement": agree / max(1, len(trials)),
+        "label_agreement_examples": agree_examples / max(1, n),
+        "bytes": total_bytes,
+        "bytes_per_example": total_bytes / max(1, n),
+        "shards": len(shards),
+    }
+
+
+def format_summary(s: dict[str, Any]) -> str:
+    lines = [
+        f"{s['root']}: {s['examples']} examples from {s['trials']} trials "
+        f"({s['examples_per_trial']:.2f} per trial; the paper: 18,070 from 6,450 = 2.80), "
+        f"{s['shards']} shards, {s['bytes'] / 2**20:.1f} MiB ({s['bytes_per_example'] / 1024:.0f}"
+        " KiB/example)",
+        f"success rate {s['success_rate']:.1%} of trials (the paper's chance level: 62.8%); "
+        f"tactile label agrees with the simulator on {s['label_agreement']:.1%} of trials",
+        "per kind: " + ", ".join(f"{k} {v}" for k, v in s["per_kind"].items()),
+        f"trials per object ({len(s['objects'])} objects):",
+    ]
+    lines += [f"  {name:<24} {count}" for name, count in s["objects"].items()]
+    return "\n".join(lines)
+
+
+def _pick(root: Path, n: int, seed: int) -> list[tuple[Path, int]]:
+    """Up to n examples, half successes and half failures where there are enough."""
+    rows = []
+    for shard in list_shards(root):
+        idx = read_index(shard)
+        rows += [(shard, r, int(y)) for r, y in enumerate(idx["label_sim"])]
+    if not rows:
+        raise DatasetError(f"{root}: no finalized shard-*.h5 files")
+    rng = np.random.default_rng(seed)
+    by_label = {y: [row for row in rows if row[2] == y] for y in (0, 1)}
+    chosen: list[tuple[Path, int]] = []
+    for y in (1, 0):
+        group = by_label[y]
+        take = min(len(group), max(n // 2, n - len(by_label[1 - y])))
+        chosen += [(group[i][0], group[i][1]) for i in rng.permutation(len(group))[:take]]
+    return chosen[:n]
+
+
+def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -> Path:
+    """PNG grid: per example the front image, both tactile differences, action and label."""
+    root, out = Path(root), Path(out)
+    if out.suffix.lower() != ".png":
+        raise ValueError(f"--out must be a .png file, got {out}")
+    tiles = []
+    for shard, r in _pick(root, n, seed):
+        with open_shard(shard) as f:
+            ex = {k: f[k][r] for k in ("rgb", "tactile_left", "tactile_right",
+                                       "tactile_left_background", "tactile_right_background",
+                                       "action", "label_sim", "kind", "object_name",
+                                       "force_before", "force_after")}  # fmt: skip
+        tiles.append(_tile(ex))
+    cols = min(3, len(tiles))
+    rows = math.ceil(len(tiles) / cols)
+    w, h = tiles[0].size
+    grid = Image.new("RGB", (cols * w, rows * h), (255, 255, 255))
+    for i, tile in enumerate(tiles):
+        grid.paste(tile, ((i % cols) * w, (i // cols) * h))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".png.tmp")
+    os.close(fd)
+    grid.save(tmp, format="PNG")
+    os.replace(tmp, out)
+    return out
+
+
+def _tile(ex: dict[str, Any]) -> Image.Image:
+    size = 120
+    front = Image.fromarray(ex["rgb"]).resize((size, size))
+    diffs = [
+        Image.fromarray(
+            tactile_difference(ex[f"tactile_{s}"], ex[f"tactile_{s}_background"])
+        ).resize((size * 4 // 3, size))
+        for s in ("left", "right")
+    ]
+    tile = Image.new("RGB", (size + 2 * (size * 4 // 3) + 12, size + 46), (255, 255, 255))
+    x = 2
+    for img in [front, *diffs]:
+        tile.paste(img, (x, 2))
+        x += img.width + 4
+    a = ex["action"]
+    ok = bool(ex["label_sim"])
+    draw = ImageDraw.Draw(tile)
+    draw.text((4, size + 5), f"{ex['object_name'].decode()}  [{ex['kind'].decode()}]  "
+              f"{ex['force_before']:.1f} -> {ex['force_after']:.1f} N", fill=(0, 0, 0))  # fmt: skip
+    draw.text((4, size + 19), f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
+              f"turn {math.degrees(a[3]):+.0f} deg", fill=(0, 0, 0))  # fmt: skip
+    draw.text((4, size + 32), "HELD" if ok else "DROPPED",
+              fill=(0, 128, 0) if ok else (200, 0, 0))  # fmt: skip
+    return tile

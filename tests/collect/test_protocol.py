@@ -1,0 +1,96 @@
+"""The trial protocol: three examples per trial, the paper's ranges, determinism, labels."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from regrasp.collect.labels import tactile_contact
+from regrasp.collect.protocol import (
+    CollectConfig,
+    gripper_frame_motion,
+    run_trial,
+    sample_action,
+)
+from regrasp.data.schema import ALL_FIELDS, IMAGE_FIELDS
+
+CFG = CollectConfig(objects="tests", seed=3)
+
+
+@pytest.fixture(scope="module")
+def trials(world):
+    return [run_trial(world, i, CFG) for i in range(4)]
+
+
+def test_three_examples_per_trial_with_every_field(trials):
+    for t in trials:
+        assert [e["kind"] for e in t.examples] == ["grasp", "hold", "release"]
+        for e in t.examples:
+            assert set(ALL_FIELDS) <= set(e)
+            for name in IMAGE_FIELDS:
+                assert e[name].dtype == np.uint8 and e[name].ndim == 3
+            assert e["trial_id"] == t.trial_id and e["object_name"] == t.object_name
+            assert e["label_sim"] == t.success
+
+
+def test_augmented_examples_are_the_papers(trials):
+    for t in trials:
+        grasp, hold, release = t.examples
+        # hold: the state after the regrasp, zero motion, zero force change
+        np.testing.assert_array_equal(hold["action"], np.zeros(5, np.float32))
+        assert hold["force_before"] == hold["force_after"] == grasp["force_after"]
+        # release: the grasp's pose and force, the same action, gel released
+        np.testing.assert_allclose(release["pose"], grasp["pose"], atol=1e-3)  # servo sag only
+        np.testing.assert_array_equal(release["action"], grasp["action"])
+        np.testing.assert_array_equal(release["tactile_left"], release["tactile_left_background"])
+        assert grasp["action"][4] == pytest.approx(grasp["force_after"] - grasp["force_before"])
+        # the action's motion is what the gripper did: hold's pose = grasp's pose + motion
+        moved = hold["pose"] - grasp["pose"]
+        np.testing.assert_allclose(moved, grasp["action"][:4], atol=4e-3)
+
+
+def test_actions_within_the_papers_ranges():
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        pose = np.array([0.0, 0.0, rng.uniform(0.01, 0.1), 0.0])
+        motion, force = sample_action(rng, CFG, pose)
+        assert np.all(np.abs(motion[:3]) <= 0.02)
+        assert abs(motion[3]) <= math.radians(17) + 1e-12
+        assert 4.0 <= force <= 25.0
+        assert pose[2] + motion[2] >= 0.01  # never drives the pads into the table
+
+
+def test_gripper_frame_motion_rotates_with_yaw():
+    np.testing.assert_allclose(gripper_frame_motion(0.01, 0.0, 0.02, 0.0), [0.01, 0, 0.02])
+    np.testing.assert_allclose(
+        gripper_frame_motion(0.01, 0.0, 0.0, math.pi / 2), [0, -0.01, 0], atol=1e-9
+    )
+
+
+def test_same_trial_id_same_examples(world, trials):
+    again = run_trial(world, 2, CFG)
+    for a, b in zip(trials[2].examples, again.examples, strict=True):
+        for key in ALL_FIELDS:
+            np.testing.assert_array_equal(np.asarray(a[key]), np.asarray(b[key]), err_msg=key)
+    assert not np.array_equal(trials[0].examples[0]["rgb"], trials[1].examples[0]["rgb"])
+
+
+def test_outcomes_and_tactile_labels_are_informative(world):
+    results = [run_trial(world, i, CollectConfig(seed=11)) for i in range(12)]
+    outcomes = {r.success for r in results}
+    assert outcomes == {True, False}  # neither degenerate nor constant
+    agree = np.mean([r.examples[0]["label_sim"] == r.examples[0]["label_tactile"] for r in results])
+    assert agree >= 0.75
+
+
+def test_tactile_contact_detector():
+    bg = np.full((120, 160, 3), 100, np.uint8)
+    assert not tactile_contact(bg.copy(), bg)
+    touched = bg.copy()
+    touched[50:60, 70:90] += 30  # a 10 x 20 px patch
+    assert tactile_contact(touched, bg)
+    faint = bg.copy()
+    faint[50:60, 70:90] += 2  # rounding-level change is not contact
+    assert not tactile_contact(faint, bg)

@@ -1,0 +1,77 @@
+"""The PyTorch dataset over a collected folder, and splits by object."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from regrasp.data.dataset import GraspDataset, fold_split, object_folds
+from regrasp.data.shards import DatasetError
+
+
+def test_items_and_filters(small_dataset):
+    ds = GraspDataset(small_dataset)
+    assert len(ds) == 18  # 6 trials x (grasp, hold, release)
+    item = ds[0]
+    for name in ("rgb", "tactile_left", "tactile_right", "tactile_left_background"):
+        assert item[name].dtype == torch.uint8 and item[name].ndim == 3
+    assert item["action_vector"].shape == (12,)
+    np.testing.assert_array_equal(item["action_vector"][:5], item["action"])
+    np.testing.assert_array_equal(item["action_vector"][5:9], item["pose"])
+    assert item["label"].item() in (0.0, 1.0)
+    grasps = GraspDataset(small_dataset, kinds=["grasp"])
+    assert len(grasps) == 6 and {grasps[i]["kind"] for i in range(6)} == {"grasp"}
+    one = ds.object_names[0]
+    only = GraspDataset(small_dataset, objects=[one])
+    assert set(only.object_names) == {one} and len(only) == int((ds.object_names == one).sum())
+
+
+def test_dataloader_workers_open_their_own_files(small_dataset):
+    ds = GraspDataset(small_dataset, kinds=["grasp"])
+    ds[0]  # the parent opens a handle; the dataset must still pickle into spawned workers
+    loader = torch.utils.data.DataLoader(
+        ds, batch_size=3, num_workers=2, multiprocessing_context="spawn"
+    )
+    batches = list(loader)
+    assert sum(len(b["label"]) for b in batches) == 6
+    assert batches[0]["rgb"].dtype == torch.uint8 and batches[0]["rgb"].shape[0] == 3
+    ds.close()
+
+
+def test_object_folds_partition_the_objects():
+    names = [f"o{i}" for i in range(10)] * 3
+    folds = object_folds(names, 3, seed=0)
+    assert sorted(sum(folds, [])) == sorted(set(names))
+    assert all(3 <= len(f) <= 4 for f in folds)
+    assert folds == object_folds(names, 3, seed=0) != object_folds(names, 3, seed=1)
+    with pytest.raises(ValueError, match="folds"):
+        object_folds(["a", "b"], 3)
+
+
+def test_fold_split_never_shares_an_object(small_dataset):
+    everything = GraspDataset(small_dataset)
+    k = min(3, len(set(everything.object_names)))
+    for fold in range(k):
+        train, test = fold_split(small_dataset, k, fold)
+        assert not set(train.object_names) & set(test.object_names)
+        assert len(train) + len(test) == len(everything)
+
+
+def test_missing_or_empty_folder_is_an_error(tmp_path):
+    with pytest.raises(DatasetError, match="no such dataset folder"):
+        GraspDataset(tmp_path / "nope")
+    with pytest.raises(DatasetError, match="no finalized shard"):
+        GraspDataset(tmp_path)
+
+
+def test_a_forked_worker_reopens_files(small_dataset):
+    ds = GraspDataset(small_dataset, kinds=["grasp"])
+    ds[0]
+    parent_handles = dict(ds._files)
+    ds._pid = -1  # as seen from a forked child: another process id
+    ds[1]
+    assert all(ds._files[k] is not parent_handles.get(k) for k in ds._files)
+    for f in parent_handles.values():
+        f.close()
+    ds.close()

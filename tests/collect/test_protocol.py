@@ -53,13 +53,15 @@ def test_augmented_examples_are_the_papers(trials):
 
 def test_actions_within_the_papers_ranges():
     rng = np.random.default_rng(0)
+    ws = CFG.sim.workspace
     for _ in range(500):
-        pose = np.array([0.0, 0.0, rng.uniform(0.01, 0.1), 0.0])
+        pose = np.array([rng.uniform(-0.2, 0.2), 0.0, rng.uniform(0.01, 0.1), 0.0])
         motion, force = sample_action(rng, CFG, pose)
         assert np.all(np.abs(motion[:3]) <= 0.02)
         assert abs(motion[3]) <= math.radians(17) + 1e-12
         assert 4.0 <= force <= 25.0
-        assert pose[2] + motion[2] >= 0.01  # never drives the pads into the table
+        assert pose[2] + motion[2] >= ws.z_range_m[0]  # never drives the pads into the table
+        assert ws.x_range_m[0] <= pose[0] + motion[0] <= ws.x_range_m[1]
 
 
 def test_gripper_frame_motion_rotates_with_yaw():

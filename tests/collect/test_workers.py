@@ -101,6 +101,7 @@ def test_kill_9_loses_at_most_the_shard_in_progress(tmp_path, test_objects):
     assert_same(ref, {k: v for k, v in data.items() if k[0] < 2})
 
 
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # Ray starts processes by fork+exec
 def test_ray_backend_collects_the_same_trials(tmp_path, test_objects):
     pytest.importorskip("ray")
     out = tmp_path / "ray"

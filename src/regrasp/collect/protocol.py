@@ -91,22 +91,28 @@ def _initial_grasp(world: World, rng: np.random.Generator, cfg: CollectConfig,
     lo = max(z_min, h - cfg.sim.gripper.finger_length_m)
     hi = max(lo, h - t.top_margin_m)
     p = t.xy_perturbation_m
-    return np.array(
+    ws = cfg.sim.workspace
+    pose = np.array(
         [cx + rng.uniform(-p, p), cy + rng.uniform(-p, p), rng.uniform(lo, hi),
          rng.uniform(-math.pi / 2, math.pi / 2)]
     )  # fmt: skip
+    pose[0] = np.clip(pose[0], *ws.x_range_m)
+    pose[1] = np.clip(pose[1], *ws.y_range_m)
+    return pose
 
 
 def sample_action(rng: np.random.Generator, cfg: CollectConfig,
                   commanded_pose: np.ndarray) -> tuple[np.ndarray, float]:  # fmt: skip
     """Random regrasp (dx, dy, dz [m], dyaw [rad]) and new force [N]; the motion starts from
-    the commanded pose and never takes the pads below their lowest height."""
+    the commanded pose and is cut where it would leave the workspace (the table for z)."""
     t = cfg.trial
     m = t.max_translation_m
     turn = math.radians(rng.uniform(-t.max_rotation_deg, t.max_rotation_deg))
     motion = np.array([rng.uniform(-m, m), rng.uniform(-m, m), rng.uniform(-m, m), turn])
-    z_lo = cfg.sim.workspace.z_range_m[0]
-    motion[2] = max(motion[2], z_lo - commanded_pose[2] + 1e-6)
+    ws = cfg.sim.workspace
+    for axis, (lo, hi) in enumerate((ws.x_range_m, ws.y_range_m, ws.z_range_m)):
+        base = commanded_pose[axis]
+        motion[axis] = np.clip(motion[axis], lo - base + 1e-6, hi - base - 1e-6)
     force = rng.uniform(*t.force_range_n)
     return motion, force
 

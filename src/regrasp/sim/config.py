@@ -73,7 +73,7 @@ class WorkspaceConfig:
     y_range_m: tuple[float, float] = (-0.20, 0.20)
     z_range_m: tuple[float, float] = (0.01, 0.40)  # pad centre; pads end 9 mm below it
     object_xy_range_m: tuple[float, float] = (-0.10, 0.10)
-    object_out_of_bounds_m: float = 0.25
+    object_out_of_bounds_m: float = 0.16  # beyond: out of reach for grasp + regrasp
 
 
 @dataclass(frozen=True)

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from regrasp import fileio
 from regrasp.sim.config import CALIBRATIONS, SimConfig, with_tactile_resolution
 from regrasp.sim.montage import montage, tactile_difference
 from regrasp.sim.objects import load_object_set
@@ -69,14 +68,10 @@ def _config(args) -> SimConfig:
 
 
 def _save_png(path: Path, image: np.ndarray, scale: int = 1) -> None:
-    """Write atomically: a reader never sees half a file, an old file survives a crash."""
     pil = Image.fromarray(image)
     if scale != 1:
         pil = pil.resize((pil.width * scale, pil.height * scale), Image.NEAREST)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png.tmp")
-    os.close(fd)
-    pil.save(tmp, format="PNG")
-    os.replace(tmp, path)
+    fileio.save_png(path, pil)
 
 
 def run(args) -> int:
@@ -114,7 +109,7 @@ def run(args) -> int:
         "held_after_4s": held,
         "config": config.to_dict(),
     }
-    (args.out / "sim_demo.json").write_text(json.dumps(summary, indent=2, default=str))
+    fileio.write_text(args.out / "sim_demo.json", json.dumps(summary, indent=2, default=str))
     print(
         f"{spec.name}: grasp at z = {z * 100:.1f} cm with {args.force:g} N "
         f"(pads {grip.force_left_n:.1f} / {grip.force_right_n:.1f} N) -> "

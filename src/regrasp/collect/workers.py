@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import os
 import time
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from regrasp import fileio
 from regrasp.collect.protocol import CollectConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import DatasetError, list_shards, read_index, shard_name, write_shard
@@ -69,9 +69,7 @@ def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int
                     "resume with the same options, or choose a new --out"
                 )
     else:
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(meta, indent=2))
-        os.replace(tmp, path)
+        fileio.write_text(path, json.dumps(meta, indent=2))
     for stale in out.glob("shard-*.h5.tmp"):
         stale.unlink()
     done: set[int] = set()

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -12,6 +10,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw
 
+from regrasp import fileio
 from regrasp.data.schema import KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
 from regrasp.sim.montage import tactile_difference
@@ -112,10 +111,7 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
     for i, tile in enumerate(tiles):
         grid.paste(tile, ((i % cols) * w, (i // cols) * h))
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".png.tmp")
-    os.close(fd)
-    grid.save(tmp, format="PNG")
-    os.replace(tmp, out)
+    fileio.save_png(out, grid)
     return out
 
 

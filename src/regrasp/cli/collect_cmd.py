@@ -44,7 +44,8 @@ def run(args) -> int:
         f"({added.examples / added.trials:.2f} per trial) in {wall:.0f} s: "
         f"{added.trials / wall * 3600:,.0f} trials/h with {args.workers} worker(s); "
         f"success {added.successes / added.trials:.1%}, tactile label agrees "
-        f"{added.label_agree / added.trials:.1%}, "
+        f"{added.label_agree / added.trials:.1%}, {added.fallen / added.trials:.0%} ended "
+        "tipped over, "
         f"{added.bytes / added.examples / 1024:.0f} KiB/example"
     )
     if s.get("total"):

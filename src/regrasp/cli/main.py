@@ -6,11 +6,19 @@ import argparse
 import sys
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
-from regrasp.cli import collect_cmd, dataset_cmd, objects_cmd, sim_demo
+from regrasp.cli import (
+    collect_cmd,
+    crossval_cmd,
+    dataset_cmd,
+    objects_cmd,
+    sim_demo,
+    train_cmd,
+)
 from regrasp.data.shards import DatasetError
 from regrasp.sim.objects import ObjectSpecError
+from regrasp.train.checkpoint import CheckpointError
 
-COMMANDS = (objects_cmd, sim_demo, collect_cmd, dataset_cmd)
+COMMANDS = (objects_cmd, sim_demo, collect_cmd, dataset_cmd, train_cmd, crossval_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,7 +34,15 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (ObjectSpecError, DatasetError, KeyError, ValueError, FileNotFoundError) as exc:
+    except (
+        ObjectSpecError,
+        DatasetError,
+        CheckpointError,
+        KeyError,
+        ValueError,
+        FileNotFoundError,
+        FileExistsError,
+    ) as exc:
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         print(f"regrasp {args.command}: error: {message}", file=sys.stderr)
         return 2

@@ -89,6 +89,31 @@ class GraspDataset(torch.utils.data.Dataset):
         )
         return item
 
+    def vectors(self, name: str) -> np.ndarray:
+        """One small per-example field (e.g. ``action``, ``trial_id``) for every row, in order."""
+        out = []
+        by_shard: dict[int, list[int]] = {}
+        for s, r in self._rows:
+            by_shard.setdefault(s, []).append(r)
+        chunks = {}
+        for s, rows in by_shard.items():
+            chunks[s] = self._file(s)[name][:][rows]
+        cursor = dict.fromkeys(by_shard, 0)
+        for s, _ in self._rows:
+            out.append(chunks[s][cursor[s]])
+            cursor[s] += 1
+        return np.asarray(out)
+
+    def subset(self, rows: np.ndarray) -> GraspDataset:
+        """A view on some of this dataset's rows (shares nothing mutable)."""
+        view = object.__new__(GraspDataset)
+        view.__dict__.update(self.__getstate__())
+        view._rows = [self._rows[i] for i in rows]
+        view.object_names = self.object_names[rows]
+        view.labels = self.labels[rows]
+        view._files, view._pid = {}, os.getpid()
+        return view
+
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state["_files"] = {}  # open HDF5 handles do not pickle; each process opens its own

@@ -1,0 +1,46 @@
+"""`regrasp crossval DATA --folds 3 --preset P --out DIR`: the paper's Table 1."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from regrasp.model.config import PRESETS, VARIANTS
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("crossval", help="K-fold cross-validation by object (Table 1)")
+    p.add_argument("data", type=Path)
+    p.add_argument("--folds", type=int, default=3)
+    p.add_argument("--preset", default="cpu", choices=list(PRESETS))
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument(
+        "--variants",
+        nargs="+",
+        default=None,
+        choices=list(VARIANTS),
+        help="default: vision tactile tactile_vision tactile_vision_no_action",
+    )
+    p.add_argument("--iterations", type=int, default=None, help="per run; default: preset's")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from regrasp.train.crossval import DEFAULT_VARIANTS, crossval
+    from regrasp.train.loop import TRAIN_PRESETS
+
+    if args.folds < 2:
+        raise ValueError(f"--folds must be at least 2, got {args.folds}")
+    cfg = TRAIN_PRESETS[args.preset]
+    changes = {k: v for k, v in (("iterations", args.iterations), ("seed", args.seed),
+                                 ("num_workers", args.workers)) if v is not None}  # fmt: skip
+    cfg = replace(cfg, **changes)
+    variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
+    crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
+             progress=not args.no_progress)  # fmt: skip
+    print((args.out / "table1.md").read_text())
+    print(f"wrote {args.out}/table1.md, table1.csv, crossval.json")
+    return 0

@@ -1,0 +1,54 @@
+"""`regrasp train DATA --variant V --preset P --out DIR`: one model, calibrated."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from regrasp.model.config import PRESETS, VARIANTS
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("train", help="train the visuo-tactile outcome model")
+    p.add_argument("data", type=Path, help="dataset folder from `regrasp collect`")
+    p.add_argument("--variant", default="tactile_vision", choices=list(VARIANTS))
+    p.add_argument("--preset", default="cpu", choices=list(PRESETS))
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--iterations", type=int, default=None, help="default: the preset's")
+    p.add_argument("--folds", type=int, default=None, help="K-fold split by object ...")
+    p.add_argument("--fold", type=int, default=None, help="... holding out fold I")
+    p.add_argument("--pretrained", default=None, help="torchvision ResNet state dict (.pth)")
+    p.add_argument("--resume", action="store_true", help="continue DIR/checkpoint.pt")
+    p.add_argument(
+        "--stop-after",
+        type=int,
+        default=None,
+        help="checkpoint and stop at this iteration (continue with --resume)",
+    )
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from dataclasses import replace
+
+    from regrasp.train.loop import TRAIN_PRESETS, train
+
+    cfg = TRAIN_PRESETS[args.preset]
+    changes = {k: v for k, v in (("iterations", args.iterations), ("seed", args.seed),
+                                 ("num_workers", args.workers)) if v is not None}  # fmt: skip
+    cfg = replace(cfg, **changes)
+    if (args.folds is None) != (args.fold is None):
+        raise ValueError("--folds and --fold go together")
+    m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,
+              args.pretrained, args.resume, progress=not args.no_progress,
+              stop_after=args.stop_after)  # fmt: skip
+    if not m:
+        print(f"stopped at iteration {args.stop_after}; continue with --resume")
+    else:
+        print(f"{args.variant} ({args.preset}): validation accuracy {m['val_accuracy']:.1%} "
+              f"(chance {m['chance']:.1%}), AUC {m['val_auc']:.3f}, ECE {m['ece_before']:.3f} "
+              f"-> {m['ece_after']:.3f} after Platt scaling; {m['examples_per_s']:.0f} "
+              f"examples/s; wrote {args.out}/checkpoint.pt, metrics.json")  # fmt: skip
+    return 0

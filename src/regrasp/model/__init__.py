@@ -1,0 +1,1 @@
+"""The action-conditional visuo-tactile model: presets, variants, the network."""

@@ -1,0 +1,90 @@
+"""Model presets and the variants of the paper's Table 1, as small frozen configs."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+BACKBONES = ("resnet50", "resnet18", "small_cnn")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """f(s, a) -> logit of grasp success. Image sizes in pixels, layer widths in units."""
+
+    backbone: str = "resnet50"
+    resize_px: int = 256  # images are rescaled to this square size ...
+    crop_px: int = 224  # ... then randomly (training) or centrally (evaluation) cropped
+    action_hidden: int = 1024  # two fully-connected layers
+    fusion_hidden: int = 1024  # first fusion layer; the second gives the logit
+    small_cnn_width: int = 32  # channels of the first small_cnn layer (doubling per layer)
+    use_vision: bool = True
+    use_tactile: bool = True
+    use_action: bool = True
+    use_pose: bool = True  # False: the paper's variant without the end-effector pose
+
+    def __post_init__(self) -> None:
+        if self.backbone not in BACKBONES:
+            raise ValueError(f"backbone must be one of {BACKBONES}, got {self.backbone!r}")
+        if not 0 < self.crop_px <= self.resize_px:
+            raise ValueError(f"need 0 < crop_px <= resize_px, got {self.crop_px}, {self.resize_px}")
+        if not (self.use_vision or self.use_tactile):
+            raise ValueError("a model needs vision, touch or both")
+
+    @property
+    def action_dim(self) -> int:
+        """5 (motion, rotation, force change) + 4 (pose) + 3 (motion in the gripper frame)."""
+        return 8 + (4 if self.use_pose else 0)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+PRESETS: dict[str, ModelConfig] = {
+    # The paper's network: three ResNet-50 stacks at 224 x 224, 1024-unit MLPs.
+    "paper": ModelConfig(),
+    # Two CPU cores: a 4-layer CNN on 96 -> 84 pixel crops (see README for the measurement).
+    "cpu": ModelConfig(
+        backbone="small_cnn",
+        resize_px=96,
+        crop_px=84,
+        action_hidden=256,
+        fusion_hidden=256,
+        small_cnn_width=32,
+    ),  # fmt: skip
+    # Unit tests.
+    "tiny": ModelConfig(
+        backbone="small_cnn",
+        resize_px=36,
+        crop_px=32,
+        action_hidden=32,
+        fusion_hidden=32,
+        small_cnn_width=8,
+    ),  # fmt: skip
+}
+
+# Table 1's rows (+ the analysis variant without pose), as flags over the same code.
+VARIANTS: dict[str, dict[str, bool]] = {
+    "vision": {"use_vision": True, "use_tactile": False, "use_action": True, "use_pose": True},
+    "tactile": {"use_vision": False, "use_tactile": True, "use_action": True, "use_pose": True},
+    "tactile_vision": {
+        "use_vision": True,
+        "use_tactile": True,
+        "use_action": True,
+        "use_pose": True,
+    },  # fmt: skip
+    "tactile_vision_no_action": {
+        "use_vision": True,
+        "use_tactile": True,
+        "use_action": False,
+        "use_pose": True,
+    },  # fmt: skip
+    "no_pose": {"use_vision": True, "use_tactile": True, "use_action": True, "use_pose": False},
+}
+
+
+def model_config(preset: str, variant: str) -> ModelConfig:
+    if preset not in PRESETS:
+        raise ValueError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown variant {variant!r}; known: {', '.join(VARIANTS)}")
+    return replace(PRESETS[preset], **VARIANTS[variant])

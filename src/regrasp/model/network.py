@@ -1,0 +1,170 @@
+"""The paper's action-conditional visuo-tactile network f(s, a) (section IV-A, Fig. 3).
+
+Three image stacks (front RGB, left and right GelSight; the two tactile stacks share weights)
+give their penultimate-layer features; GelSight input is the difference to the pre-contact
+frame. A two-layer MLP embeds the action. Late fusion: two fully-connected layers to a logit.
+The first fusion layer is split into a state part and an action part (the same linear map as
+on the concatenation), so a planner encodes the state once and scores thousands of actions.
+Input normalisation and Platt calibration are buffers: they travel inside the checkpoint.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+import torch.nn.functional as F
+import torchvision
+from torch import nn
+
+from regrasp.model.config import ModelConfig
+
+IMAGENET_MEAN = (0.485, 0.456, 0.406)
+IMAGENET_STD = (0.229, 0.224, 0.225)
+POSE_COLUMNS = slice(5, 9)  # of the 12-number action vector
+
+
+def small_cnn(width: int) -> tuple[nn.Module, int]:
+    """Four stride-2 conv layers and global pooling: a backbone for two CPU cores."""
+    layers, c_in = [], 3
+    for i, k in enumerate((5, 3, 3, 3)):
+        c_out = width * 2**i
+        layers += [nn.Conv2d(c_in, c_out, k, stride=2, padding=k // 2, bias=False),
+                   nn.BatchNorm2d(c_out), nn.ReLU(inplace=True)]  # fmt: skip
+        c_in = c_out
+    layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten()]
+    return nn.Sequential(*layers), c_in
+
+
+def backbone(cfg: ModelConfig) -> tuple[nn.Module, int]:
+    """(module mapping (B, 3, H, W) -> (B, F), F); ResNets lose their classifier layer."""
+    if cfg.backbone == "small_cnn":
+        return small_cnn(cfg.small_cnn_width)
+    net = getattr(torchvision.models, cfg.backbone)(weights=None)
+    features = net.fc.in_features
+    net.fc = nn.Identity()
+    return net, features
+
+
+class VisuoTactileNet(nn.Module):
+    """See the module docstring. Batches are dicts of the dataset's tensors (uint8 images)."""
+
+    def __init__(self, cfg: ModelConfig):
+        super().__init__()
+        self.cfg = cfg
+        state_features = 0
+        if cfg.use_vision:
+            self.vision, f = backbone(cfg)
+            state_features += f
+        if cfg.use_tactile:
+            self.tactile, f = backbone(cfg)  # one module for both GelSights: shared weights
+            state_features += 2 * f
+        self.fuse_state = nn.Linear(state_features, cfg.fusion_hidden)
+        if cfg.use_action:
+            self.action_mlp = nn.Sequential(
+                nn.Linear(cfg.action_dim, cfg.action_hidden), nn.ReLU(inplace=True),
+                nn.Linear(cfg.action_hidden, cfg.action_hidden), nn.ReLU(inplace=True),
+            )  # fmt: skip
+            self.fuse_action = nn.Linear(cfg.action_hidden, cfg.fusion_hidden, bias=False)
+        self.head = nn.Linear(cfg.fusion_hidden, 1)
+        self.register_buffer("rgb_mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
+        self.register_buffer("rgb_std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+        self.register_buffer("tactile_std", torch.ones(1, 3, 1, 1))
+        self.register_buffer("action_mean", torch.zeros(cfg.action_dim))
+        self.register_buffer("action_std", torch.ones(cfg.action_dim))
+        self.register_buffer("platt", torch.tensor([1.0, 0.0]))  # p = sigmoid(a * logit + b)
+
+    # ------------------------------------------------------------ inputs
+    def _images(self, x: torch.Tensor, generator: torch.Generator | None) -> torch.Tensor:
+        """(B, H, W, 3) float in [0, 1] or [-1, 1] -> (B, 3, crop, crop): resize, then a
+        random crop per example when training (``generator`` seeds it), else the centre."""
+        cfg = self.cfg
+        x = x.permute(0, 3, 1, 2)
+        x = F.interpolate(x, size=(cfg.resize_px, cfg.resize_px), mode="bilinear",
+                          align_corners=False, antialias=True)  # fmt: skip
+        margin = cfg.resize_px - cfg.crop_px
+        if self.training and margin > 0:
+            offsets = torch.randint(0, margin + 1, (x.shape[0], 2), generator=generator)
+            crops = [img[:, i : i + cfg.crop_px, j : j + cfg.crop_px]
+                     for img, (i, j) in zip(x, offsets.tolist(), strict=True)]  # fmt: skip
+            return torch.stack(crops)
+        m = margin // 2
+        return x[:, :, m : m + cfg.crop_px, m : m + cfg.crop_px]
+
+    def _rgb(self, batch, generator) -> torch.Tensor:
+        x = self._images(batch["rgb"].to(self.rgb_mean.device).float() / 255.0, generator)
+        return (x - self.rgb_mean) / self.rgb_std
+
+    def _tactile(self, batch, side: str, generator) -> torch.Tensor:
+        dev = self.rgb_mean.device
+        diff = (batch[f"tactile_{side}"].to(dev).float()
+                - batch[f"tactile_{side}_background"].to(dev).float()) / 255.0  # fmt: skip
+        return self._images(diff, generator) / self.tactile_std
+
+    def action_input(self, action_vector: torch.Tensor) -> torch.Tensor:
+        """The 12 numbers (8 without pose), normalised by the training set's statistics."""
+        a = action_vector.to(self.action_mean.device).float()
+        if not self.cfg.use_pose:
+            a = torch.cat([a[:, : POSE_COLUMNS.start], a[:, POSE_COLUMNS.stop :]], dim=1)
+        return (a - self.action_mean) / self.action_std
+
+    # ------------------------------------------------------------ network
+    def encode_state(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:
+        """The state's share of the first fusion layer, (B, fusion_hidden): computed once per
+        decision by a planner."""
+        feats = []
+        if self.cfg.use_vision:
+            feats.append(self.vision(self._rgb(batch, generator)))
+        if self.cfg.use_tactile:
+            left = self._tactile(batch, "left", generator)
+            right = self._tactile(batch, "right", generator)
+            both = self.tactile(torch.cat([left, right]))  # one pass, shared weights
+            feats += list(both.chunk(2))
+        return self.fuse_state(torch.cat(feats, dim=1))
+
+    def score(self, state: torch.Tensor, action_vector: torch.Tensor | None) -> torch.Tensor:
+        """Logits (N,) for states (N or 1, fusion_hidden) and action vectors (N, 12)."""
+        h = state
+        if self.cfg.use_action:
+            h = h + self.fuse_action(self.action_mlp(self.action_input(action_vector)))
+        return self.head(F.relu(h)).squeeze(-1)
+
+    def forward(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:
+        return self.score(self.encode_state(batch, generator), batch.get("action_vector"))
+
+    @torch.no_grad()
+    def predict_proba(self, batch: dict) -> torch.Tensor:
+        """Calibrated success probabilities (Platt scaling fitted after training)."""
+        was_training = self.training
+        self.eval()
+        try:
+            a, b = self.platt
+            return torch.sigmoid(a * self(batch) + b)
+        finally:
+            self.train(was_training)
+
+
+def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:
+    """Initialise the image stacks from a torchvision state dict (e.g. ImageNet ResNet-50);
+    returns the stacks loaded. Only safe tensors are read (weights_only=True)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"--pretrained: no such file {path}")
+    if model.cfg.backbone == "small_cnn":
+        raise ValueError("--pretrained needs a ResNet preset (paper); this one uses small_cnn")
+    state = torch.load(path, map_location="cpu", weights_only=True)
+    if not isinstance(state, dict):
+        raise ValueError(f"{path}: expected a state dict, got {type(state).__name__}")
+    state = {k: v for k, v in state.items() if not k.startswith("fc.")}
+    loaded = []
+    for name in ("vision", "tactile"):
+        if hasattr(model, name):
+            try:
+                missing, unexpected = getattr(model, name).load_state_dict(state, strict=False)
+            except RuntimeError as exc:  # shape mismatches
+                raise ValueError(f"{path} does not fit a {model.cfg.backbone}: {exc}") from exc
+            if missing or unexpected:
+                raise ValueError(f"{path} does not fit a {model.cfg.backbone}: missing "
+                                 f"{missing[:3]}, unexpected {unexpected[:3]}")  # fmt: skip
+            loaded.append(name)
+    return loaded

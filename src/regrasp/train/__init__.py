@@ -1,0 +1,1 @@
+"""Training, DDP, cross-validation by object and Platt calibration."""

@@ -1,0 +1,97 @@
+"""Checkpoints: model, optimizer, schedule, iteration, configs, dataset fingerprint.
+
+Everything is stored as tensors, numbers and strings so that loading can use
+``torch.load(weights_only=True)``: a checkpoint can never run code. Normalisation statistics
+and the Platt parameters are model buffers, so they are inside the model's state.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from regrasp.data.schema import SCHEMA_VERSION
+from regrasp.data.shards import list_shards
+from regrasp.model.config import ModelConfig
+from regrasp.model.network import VisuoTactileNet
+
+CHECKPOINT_VERSION = 1
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used here; the message names the file and the reason."""
+
+
+def dataset_fingerprint(root: Path) -> str:
+    """Hash of the collection config and the shards' names and sizes."""
+    h = hashlib.sha256()
+    meta = Path(root) / "collection.json"
+    if meta.is_file():
+        h.update(meta.read_bytes())
+    for shard in list_shards(root):
+        h.update(f"{shard.name}:{shard.stat().st_size}".encode())
+    return h.hexdigest()
+
+
+def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset: str,
+                    iteration: int, train_config: dict, dataset: str,
+                    optimizer: torch.optim.Optimizer | None = None,
+                    scheduler: Any = None, extra: dict | None = None) -> None:  # fmt: skip
+    """Write atomically (temporary file, then rename)."""
+    payload = {
+        "checkpoint_version": CHECKPOINT_VERSION,
+        "schema_version": SCHEMA_VERSION,
+        "variant": variant,
+        "preset": preset,
+        "model_config": json.dumps(model.cfg.to_dict()),
+        "train_config": json.dumps(train_config),
+        "dataset_fingerprint": dataset,
+        "iteration": int(iteration),
+        "model": model.state_dict(),
+        "optimizer": optimizer.state_dict() if optimizer is not None else {},
+        "scheduler": scheduler.state_dict() if scheduler is not None else {},
+        "extra": json.dumps(extra or {}),
+    }
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:
+    """Read a checkpoint safely and check it; ``variant`` must match when given."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "checkpoint.pt"
+    if not path.is_file():
+        raise CheckpointError(f"{path}: no such checkpoint")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # pickle, zip and safety errors alike
+        raise CheckpointError(f"{path}: not a readable regrasp checkpoint ({exc})") from exc
+    if not isinstance(ckpt, dict) or "checkpoint_version" not in ckpt:
+        raise CheckpointError(f"{path}: not a regrasp checkpoint")
+    if ckpt["checkpoint_version"] != CHECKPOINT_VERSION:
+        raise CheckpointError(f"{path}: checkpoint version {ckpt['checkpoint_version']}, "
+                              f"this regrasp reads {CHECKPOINT_VERSION}")  # fmt: skip
+    if ckpt["schema_version"] != SCHEMA_VERSION:
+        raise CheckpointError(f"{path}: trained on dataset schema {ckpt['schema_version']}, "
+                              f"this regrasp uses {SCHEMA_VERSION}")  # fmt: skip
+    if variant is not None and ckpt["variant"] != variant:
+        raise CheckpointError(f"{path}: a '{ckpt['variant']}' model, not '{variant}'")
+    ckpt["model_config"] = json.loads(ckpt["model_config"])
+    ckpt["train_config"] = json.loads(ckpt["train_config"])
+    ckpt["extra"] = json.loads(ckpt["extra"])
+    ckpt["path"] = str(path)
+    return ckpt
+
+
+def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet:
+    """The trained model (eval mode), with its normalisation and calibration."""
+    model = VisuoTactileNet(ModelConfig(**ckpt["model_config"]))
+    model.load_state_dict(ckpt["model"])
+    return model.eval()

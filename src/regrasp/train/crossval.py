@@ -1,0 +1,134 @@
+"""The paper's Table 1: K-fold cross-validation by object for every variant.
+
+For each variant and fold a model is trained on the other folds' objects and evaluated on the
+held-out objects: accuracy mean +- standard error over folds, ROC-AUC and ECE, and the chance
+row (the majority-class rate of each test fold). The paper's real-robot numbers stand beside.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regrasp import fileio
+from regrasp.train.loop import TrainConfig, train
+
+DEFAULT_VARIANTS = ("vision", "tactile", "tactile_vision", "tactile_vision_no_action")
+# Table 1 of Calandra et al. 2018: real robot, 3 folds by object, mean +- standard error (%).
+PAPER_TABLE1 = {
+    "chance": (62.80, 0.85),
+    "vision": (73.03, 0.24),
+    "tactile": (79.34, 0.66),
+    "tactile_vision": (80.28, 0.68),
+    "tactile_vision_no_action": (76.43, 0.42),
+}
+LABELS = {
+    "chance": "Chance",
+    "vision": "Vision (+ action)",
+    "tactile": "Tactile (+ action)",
+    "tactile_vision": "Tactile + Vision (+ action)",
+    "tactile_vision_no_action": "Tactile + Vision (no action)",
+    "no_pose": "Tactile + Vision (+ action, no pose)",
+}
+
+
+def _mean_se(values: list[float]) -> tuple[float, float]:
+    v = np.asarray(values, dtype=float)
+    se = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan")
+    return float(v.mean()), se
+
+
+def crossval(data: str | Path, out: str | Path, preset: str, cfg: TrainConfig, folds: int = 3,
+             variants: tuple[str, ...] = DEFAULT_VARIANTS,
+             progress: bool = True) -> dict[str, Any]:  # fmt: skip
+    """Train variants x folds under ``out/VARIANT/foldI``; write table1.md/.csv, crossval.json.
+    Runs already finished (their metrics.json exists) are read back, not retrained."""
+    data, out = Path(data), Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs: dict[str, list[dict]] = {}
+    start = time.perf_counter()
+    for variant in variants:
+        runs[variant] = []
+        for fold in range(folds):
+            run_dir = out / variant / f"fold{fold}"
+            done = run_dir / "metrics.json"
+            if done.is_file():
+                metrics = json.loads(done.read_text())
+            else:
+                metrics = train(data, run_dir, variant, preset, cfg, folds, fold,
+                                resume=(run_dir / "checkpoint.pt").exists(),
+                                progress=progress)  # fmt: skip
+            runs[variant].append(metrics)
+    rows = []
+    chance = [r["chance"] for r in runs[variants[0]]]
+    rows.append(("chance", *_mean_se([100 * c for c in chance]), float("nan"), float("nan")))
+    for variant in variants:
+        acc = _mean_se([100 * r["val_accuracy"] for r in runs[variant]])
+        auc = float(np.nanmean([r["val_auc"] for r in runs[variant]]))
+        ece = float(np.mean([r["ece_after"] for r in runs[variant]]))
+        rows.append((variant, *acc, auc, ece))
+    result = {
+        "preset": preset,
+        "folds": folds,
+        "data": str(data),
+        "train_config": {
+            "iterations": cfg.iterations,
+            "batch_size": cfg.batch_size,
+            "lr": cfg.lr,
+        },  # fmt: skip
+        "wall_s": time.perf_counter() - start,
+        "rows": [
+            dict(zip(("model", "accuracy_mean", "accuracy_se", "auc", "ece_after"), r, strict=True))
+            for r in rows
+        ],  # fmt: skip
+        "runs": runs,
+        "paper": PAPER_TABLE1,
+    }
+    fileio.write_text(out / "crossval.json", json.dumps(result, indent=2, default=float))
+    fileio.write_text(out / "table1.md", table_markdown(rows, result))
+    fileio.write_text(out / "table1.csv", table_csv(rows))
+    return result
+
+
+def _paper(model: str) -> str:
+    if model not in PAPER_TABLE1:
+        return "-"
+    m, se = PAPER_TABLE1[model]
+    return f"{m:.2f}% ± {se:.2f}%"
+
+
+def table_markdown(rows: list[tuple], result: dict) -> str:
+    lines = [
+        f"Table 1, reproduced: {result['folds']}-fold cross-validation by object on "
+        f"`{result['data']}` with the `{result['preset']}` preset "
+        f"({result['train_config']['iterations']} iterations of batch "
+        f"{result['train_config']['batch_size']}).",
+        "",
+        "| Model | Accuracy (mean ± std. err.), ours | ROC-AUC | ECE after Platt | "
+        "Paper (real robot, Calandra et al. 2018) |",
+        "|---|---|---|---|---|",
+    ]
+    for model, mean, se, auc, ece in rows:
+        auc_s = "-" if math.isnan(auc) else f"{auc:.3f}"
+        ece_s = "-" if math.isnan(ece) else f"{ece:.3f}"
+        lines.append(f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {auc_s} | "
+                     f"{ece_s} | {_paper(model)} |")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def table_csv(rows: list[tuple]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["model", "accuracy_mean_pct", "accuracy_se_pct", "auc", "ece_after",
+                "paper_accuracy_mean_pct", "paper_accuracy_se_pct"])  # fmt: skip
+    for model, mean, se, auc, ece in rows:
+        paper = PAPER_TABLE1.get(model, (float("nan"), float("nan")))
+        w.writerow([model, f"{mean:.4f}", f"{se:.4f}", f"{auc:.4f}", f"{ece:.4f}", *paper])
+    return buf.getvalue()

@@ -1,0 +1,140 @@
+"""The network: shapes, weight tying, what each variant ignores, fast scoring, overfitting."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+import torch
+import torchvision
+
+from regrasp.model.config import VARIANTS, model_config
+from regrasp.model.network import VisuoTactileNet, load_pretrained
+
+
+def make_batch(n: int, seed: int = 0) -> dict:
+    g = torch.Generator().manual_seed(seed)
+    batch = {k: torch.randint(0, 256, (n, 24, 32, 3), dtype=torch.uint8, generator=g)
+             for k in ("tactile_left", "tactile_right", "tactile_left_background",
+                       "tactile_right_background")}  # fmt: skip
+    batch["rgb"] = torch.randint(0, 256, (n, 32, 32, 3), dtype=torch.uint8, generator=g)
+    batch["action_vector"] = torch.randn(n, 12, generator=g)
+    return batch
+
+
+def model(variant: str, seed: int = 0) -> VisuoTactileNet:
+    torch.manual_seed(seed)
+    return VisuoTactileNet(model_config("tiny", variant)).eval()
+
+
+@pytest.mark.parametrize("variant", list(VARIANTS))
+def test_shapes(variant):
+    m, b = model(variant), make_batch(5)
+    assert m(b).shape == (5,)
+    assert m.encode_state(b).shape == (5, m.cfg.fusion_hidden)
+    assert torch.all((m.predict_proba(b) > 0) & (m.predict_proba(b) < 1))
+
+
+def test_tactile_stacks_share_weights():
+    m = model("tactile")
+    assert not hasattr(m, "vision")
+    backbones = [mod for mod in m.modules() if isinstance(mod, torch.nn.Conv2d)]
+    assert len(backbones) == 4  # one 4-layer stack, used for both sensors
+    b = make_batch(4)
+    m.train()
+    m.tactile.zero_grad()
+    m.score(m.encode_state(b), b["action_vector"]).sum().backward()
+    first = m.tactile[0].weight
+    assert first.grad is not None and first.grad.abs().sum() > 0
+    swapped = dict(b, tactile_left=b["tactile_right"], tactile_right=b["tactile_left"],
+                   tactile_left_background=b["tactile_right_background"],
+                   tactile_right_background=b["tactile_left_background"])  # fmt: skip
+    m.eval()
+    feats = m.tactile(m._tactile(b, "left", None))
+    feats_swapped = m.tactile(m._tactile(swapped, "right", None))
+    torch.testing.assert_close(feats, feats_swapped)  # the same network for either side
+
+
+def _changed(b: dict, key: str, seed: int = 9) -> dict:
+    other = make_batch(len(b["rgb"]), seed)
+    return dict(b, **{key: other[key]})
+
+
+@pytest.mark.parametrize(
+    "variant, ignored, used",
+    [
+        ("vision", ["tactile_left", "tactile_right"], ["rgb", "action_vector"]),
+        ("tactile", ["rgb"], ["tactile_left", "tactile_right", "action_vector"]),
+        ("tactile_vision_no_action", ["action_vector"], ["rgb", "tactile_left"]),
+        ("tactile_vision", [], ["rgb", "tactile_left", "tactile_right", "action_vector"]),
+    ],
+)
+def test_each_variant_ignores_what_it_must(variant, ignored, used):
+    m, b = model(variant), make_batch(6)
+    base = m(b)
+    for key in ignored:
+        torch.testing.assert_close(m(_changed(b, key)), base, msg=key)
+    for key in used:
+        assert not torch.allclose(m(_changed(b, key)), base), key
+
+
+def test_no_pose_ignores_the_pose_but_not_the_motion():
+    m, b = model("no_pose"), make_batch(6)
+    base = m(b)
+    moved_pose = dict(b, action_vector=b["action_vector"].clone())
+    moved_pose["action_vector"][:, 5:9] += 3.0
+    torch.testing.assert_close(m(moved_pose), base)
+    moved = dict(b, action_vector=b["action_vector"].clone())
+    moved["action_vector"][:, 0:3] += 1.0
+    assert not torch.allclose(m(moved), base)
+
+
+def test_state_encoded_once_scores_many_actions_like_the_full_network():
+    m = model("tactile_vision")
+    one = make_batch(1)
+    actions = torch.randn(50, 12)
+    fast = m.score(m.encode_state(one), actions)
+    repeated = {k: v.expand(50, *v.shape[1:]) for k, v in one.items() if k != "action_vector"}
+    naive = m(dict(repeated, action_vector=actions))
+    torch.testing.assert_close(fast, naive, rtol=1e-5, atol=1e-5)
+
+
+def test_tiny_model_overfits_a_tiny_dataset():
+    torch.manual_seed(0)
+    m = VisuoTactileNet(model_config("tiny", "tactile_vision")).train()
+    b = make_batch(16, seed=3)
+    y = torch.tensor([0.0, 1.0] * 8)
+    opt = torch.optim.Adam(m.parameters(), lr=3e-3)
+    for _ in range(200):
+        loss = torch.nn.functional.binary_cross_entropy_with_logits(m(b), y)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    m.eval()
+    assert ((m(b) > 0).float() == y).all() and loss.item() < 0.1
+
+
+def test_pretrained_resnet_weights_load(tmp_path):
+    cfg = replace(model_config("tiny", "tactile_vision"), backbone="resnet18", resize_px=40,
+                  crop_px=32)  # fmt: skip
+    reference = torchvision.models.resnet18(weights=None)
+    path = tmp_path / "resnet18.pth"
+    torch.save(reference.state_dict(), path)
+    m = VisuoTactileNet(cfg)
+    assert load_pretrained(m, path) == ["vision", "tactile"]
+    torch.testing.assert_close(m.vision.conv1.weight, reference.conv1.weight)
+    torch.testing.assert_close(m.tactile.layer4[1].conv2.weight, reference.layer4[1].conv2.weight)
+    torch.save(torchvision.models.resnet50(weights=None).state_dict(), tmp_path / "r50.pth")
+    with pytest.raises(ValueError, match="does not fit a resnet18"):
+        load_pretrained(VisuoTactileNet(cfg), tmp_path / "r50.pth")
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        load_pretrained(m, tmp_path / "missing.pth")
+    with pytest.raises(ValueError, match="needs a ResNet preset"):
+        load_pretrained(model("vision"), path)
+
+
+def test_unknown_preset_or_variant():
+    with pytest.raises(ValueError, match="unknown preset 'huge'"):
+        model_config("huge", "vision")
+    with pytest.raises(ValueError, match="unknown variant 'smell'"):
+        model_config("tiny", "smell")

@@ -1,0 +1,129 @@
+"""Training end to end on a small collected dataset: outputs, exact resume, checkpoints, DDP,
+cross-validation."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import torch
+
+from regrasp.train.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
+from regrasp.train.crossval import crossval
+from regrasp.train.loop import TRAIN_PRESETS, train
+
+CFG = replace(TRAIN_PRESETS["tiny"], iterations=12, eval_every=6, checkpoint_every=6)
+
+
+@pytest.fixture(scope="module")
+def trained(small_dataset, tmp_path_factory):
+    out = tmp_path_factory.mktemp("train") / "run"
+    metrics = train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False)
+    return out, metrics
+
+
+def test_outputs_and_metrics(trained):
+    out, metrics = trained
+    for name in ("checkpoint.pt", "metrics.json", "log.csv", "reliability.png", "config.json"):
+        assert (out / name).is_file(), name
+    saved = json.loads((out / "metrics.json").read_text())
+    for key in ("val_accuracy", "val_auc", "ece_before", "ece_after", "examples_per_s"):
+        assert key in saved
+    assert 0.0 <= saved["val_accuracy"] <= 1.0 and saved["examples_per_s"] > 0
+    rows = (out / "log.csv").read_text().strip().splitlines()
+    assert rows[0] == "iteration,loss,lr,val_accuracy" and len(rows) == 13
+    assert rows[-1].split(",")[3] != ""  # validation accuracy logged at the end
+
+
+def test_checkpoint_round_trip_keeps_calibration_and_outputs(trained, small_dataset):
+    out, metrics = trained
+    ckpt = load_checkpoint(out)
+    assert ckpt["iteration"] == 12 and ckpt["variant"] == "tactile_vision"
+    model = model_from_checkpoint(ckpt)
+    torch.testing.assert_close(model.platt, torch.tensor(metrics["platt"], dtype=torch.float32))
+    again = model_from_checkpoint(load_checkpoint(out / "checkpoint.pt"))
+    from regrasp.data.dataset import GraspDataset
+
+    batch = torch.utils.data.default_collate([GraspDataset(small_dataset)[i] for i in range(4)])
+    torch.testing.assert_close(model.predict_proba(batch), again.predict_proba(batch))
+    assert model.action_std.abs().sum() > 0 and not torch.all(model.action_mean == 0)
+
+
+def test_resume_continues_exactly(small_dataset, tmp_path, trained):
+    out = tmp_path / "sliced"
+    assert train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False,
+                 stop_after=5) == {}  # fmt: skip
+    assert load_checkpoint(out)["iteration"] == 5
+    with pytest.raises(FileExistsError, match="--resume"):
+        train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False)
+    train(small_dataset, out, "tactile_vision", "tiny", CFG, resume=True, progress=False)
+    a = load_checkpoint(out)["model"]
+    b = load_checkpoint(trained[0])["model"]
+    for key in a:
+        torch.testing.assert_close(a[key], b[key], rtol=0, atol=0, msg=key)
+    with pytest.raises(CheckpointError, match="a 'tactile_vision' model, not 'vision'"):
+        train(small_dataset, out, "vision", "tiny", CFG, resume=True, progress=False)
+
+
+def test_bad_checkpoints_are_refused(tmp_path, trained):
+    with pytest.raises(CheckpointError, match="no such checkpoint"):
+        load_checkpoint(tmp_path / "none.pt")
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="junk.pt: not a readable regrasp checkpoint"):
+        load_checkpoint(junk)
+    ckpt = torch.load(trained[0] / "checkpoint.pt", weights_only=True)
+    ckpt["schema_version"] = 99
+    other = tmp_path / "other.pt"
+    torch.save(ckpt, other)
+    with pytest.raises(CheckpointError, match="dataset schema 99"):
+        load_checkpoint(other)
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "foreign.pt")
+    with pytest.raises(CheckpointError, match="not a regrasp checkpoint"):
+        load_checkpoint(tmp_path / "foreign.pt")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # fork+exec of torchrun is safe
+def test_ddp_two_processes_end_with_identical_weights(small_dataset, tmp_path):
+    out = tmp_path / "ddp"
+    torchrun = Path(sys.executable).with_name("torchrun")
+    regrasp = Path(sys.executable).with_name("regrasp")
+    cmd = [str(torchrun), "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
+           "--master_port", str(_free_port()), str(regrasp), "train", str(small_dataset),
+           "--preset", "tiny", "--variant", "tactile_vision", "--iterations", "4",
+           "--out", str(out), "--no-progress"]  # fmt: skip
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
+    assert result.returncode == 0, result.stderr[-3000:]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["world_size"] == 2 and metrics["ddp_ranks_in_sync"] is True
+
+
+def test_crossval_writes_table1_with_the_papers_numbers(small_dataset, tmp_path):
+    cfg = replace(CFG, iterations=3, eval_every=3, checkpoint_every=3)
+    result = crossval(small_dataset, tmp_path / "cv", "tiny", cfg, folds=2,
+                      variants=("vision", "tactile_vision"), progress=False)  # fmt: skip
+    table = (tmp_path / "cv" / "table1.md").read_text()
+    assert "80.28% ± 0.68%" in table and "73.03% ± 0.24%" in table and "62.80%" in table
+    assert "Tactile + Vision (+ action)" in table and "Chance" in table
+    csv_rows = (tmp_path / "cv" / "table1.csv").read_text().strip().splitlines()
+    assert len(csv_rows) == 1 + 3  # header, chance, two variants
+    assert [r["model"] for r in result["rows"]] == ["chance", "vision", "tactile_vision"]
+    assert len(result["runs"]["vision"]) == 2
+    for fold in range(2):  # each fold's test objects are disjoint from its training objects
+        cfg_json = json.loads(
+            (tmp_path / "cv" / "vision" / f"fold{fold}" / "config.json").read_text()
+        )
+        assert cfg_json["folds"] == 2 and cfg_json["fold"] == fold

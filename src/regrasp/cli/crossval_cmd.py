@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 from regrasp.model.config import PRESETS, VARIANTS
@@ -30,14 +29,11 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from regrasp.train.crossval import DEFAULT_VARIANTS, crossval
-    from regrasp.train.loop import TRAIN_PRESETS
+    from regrasp.train.loop import train_config
 
     if args.folds < 2:
         raise ValueError(f"--folds must be at least 2, got {args.folds}")
-    cfg = TRAIN_PRESETS[args.preset]
-    changes = {k: v for k, v in (("iterations", args.iterations), ("seed", args.seed),
-                                 ("num_workers", args.workers)) if v is not None}  # fmt: skip
-    cfg = replace(cfg, **changes)
+    cfg = train_config(args.preset, args.iterations, args.seed, args.workers)
     variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
     crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
              progress=not args.no_progress)  # fmt: skip

@@ -31,14 +31,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from dataclasses import replace
+    from regrasp.train.loop import train, train_config
 
-    from regrasp.train.loop import TRAIN_PRESETS, train
-
-    cfg = TRAIN_PRESETS[args.preset]
-    changes = {k: v for k, v in (("iterations", args.iterations), ("seed", args.seed),
-                                 ("num_workers", args.workers)) if v is not None}  # fmt: skip
-    cfg = replace(cfg, **changes)
+    cfg = train_config(args.preset, args.iterations, args.seed, args.workers)
     if (args.folds is None) != (args.fold is None):
         raise ValueError("--folds and --fold go together")
     m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,

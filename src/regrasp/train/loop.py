@@ -33,6 +33,7 @@ from regrasp.data.schema import KINDS
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet, load_pretrained
 from regrasp.train.checkpoint import (
+    CheckpointError,
     dataset_fingerprint,
     load_checkpoint,
     save_checkpoint,
@@ -231,6 +232,10 @@ def train(data: str | Path, out: str | Path, variant: str, preset: str,
     state = None
     if resume and ckpt_path.exists():
         state = load_checkpoint(ckpt_path, variant)
+        if state["preset"] != preset:
+            raise CheckpointError(
+                f"{ckpt_path}: a '{state['preset']}' preset model, not '{preset}'"
+            )
         if state["dataset_fingerprint"] != fingerprint:
             raise ValueError(f"{ckpt_path} was trained on another dataset than {data}")
         model.load_state_dict(state["model"])
@@ -352,6 +357,10 @@ def _finish(model, calib_ds, val_ds, cfg, out, meta) -> dict[str, Any]:
     }
 
 
-def with_iterations(cfg: TrainConfig, iterations: int | None) -> TrainConfig:
-    """The same schedule stretched to ``iterations`` (the drop stays at 7/9 of the run)."""
-    return cfg if iterations is None else replace(cfg, iterations=int(iterations))
+def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
+                 workers: int | None = None) -> TrainConfig:  # fmt: skip
+    """The preset's training config with the command line's overrides. Changing the
+    iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
+    cfg = TRAIN_PRESETS[preset]
+    changes = {"iterations": iterations, "seed": seed, "num_workers": workers}
+    return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -20,8 +20,6 @@ from regrasp.collect.labels import tactile_contact
 from regrasp.sim.config import SimConfig
 from regrasp.sim.world import World
 
-KINDS = ("grasp", "hold", "release")
-
 
 @dataclass(frozen=True)
 class TrialConfig:
@@ -79,7 +77,7 @@ def _place_object(world: World, name: str, rng: np.random.Generator, cfg: Collec
     world.reset(name, (0.0, 0.0, 0.0))  # the robot puts it back in the middle
 
 
-def _initial_grasp(world: World, rng: np.random.Generator, cfg: CollectConfig,
+def _initial_grasp(rng: np.random.Generator, cfg: CollectConfig,
                    cyl: Cylinder | None) -> np.ndarray:  # fmt: skip
     """Pose of the first grasp: around the fitted cylinder, height as the authors' code."""
     t = cfg.trial
@@ -153,7 +151,7 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig) -> TrialResult:
         cyl = fit_cylinder(world.scene_point_cloud(), rng, world.front_camera_pose()[0])
     except CylinderFitError:
         cyl = None
-    world.move_to(_initial_grasp(world, rng, cfg, cyl))
+    world.move_to(_initial_grasp(rng, cfg, cyl))
     force0 = rng.uniform(*cfg.trial.force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
     s_grasp = _state(world, world.observe(), force0)

@@ -11,6 +11,7 @@ from regrasp.cli import (
     crossval_cmd,
     dataset_cmd,
     objects_cmd,
+    plan_bench_cmd,
     sim_demo,
     train_cmd,
 )
@@ -18,7 +19,15 @@ from regrasp.data.shards import DatasetError
 from regrasp.sim.objects import ObjectSpecError
 from regrasp.train.checkpoint import CheckpointError
 
-COMMANDS = (objects_cmd, sim_demo, collect_cmd, dataset_cmd, train_cmd, crossval_cmd)
+COMMANDS = (
+    objects_cmd,
+    sim_demo,
+    collect_cmd,
+    dataset_cmd,
+    train_cmd,
+    crossval_cmd,
+    plan_bench_cmd,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,1 @@
+"""Regrasp planning: candidate sampling, random search and CEM, objectives, fast scoring."""

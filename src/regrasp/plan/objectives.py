@@ -1,0 +1,39 @@
+"""Which candidate to take, given calibrated success probabilities."""
+
+from __future__ import annotations
+
+import numpy as np
+
+OBJECTIVES = ("max_success", "min_force", "tradeoff")
+
+
+def max_success(p: np.ndarray, candidates: np.ndarray) -> int:
+    """The paper's default: argmax_a f(s, a)."""
+    return int(np.argmax(p))
+
+
+def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9) -> int:
+    """The least force among candidates with p > threshold; max_success when none qualifies
+    (the paper's minimum-force grasp)."""
+    ok = np.nonzero(p > threshold)[0]
+    if ok.size == 0:
+        return max_success(p, candidates)
+    forces = candidates[ok, 4]
+    best = ok[forces == forces.min()]
+    return int(best[np.argmax(p[best])])  # among equal forces, the likelier
+
+
+def tradeoff(p: np.ndarray, candidates: np.ndarray, weight: float = 0.2,
+             max_force_n: float = 25.0) -> int:  # fmt: skip
+    """Maximise p - weight * force / max_force: trade success for gentleness."""
+    return int(np.argmax(p - weight * candidates[:, 4] / max_force_n))
+
+
+def choose(objective: str, p: np.ndarray, candidates: np.ndarray, **kwargs) -> int:
+    if objective == "max_success":
+        return max_success(p, candidates)
+    if objective == "min_force":
+        return min_force(p, candidates, **kwargs)
+    if objective == "tradeoff":
+        return tradeoff(p, candidates, **kwargs)
+    raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")

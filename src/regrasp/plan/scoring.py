@@ -1,0 +1,61 @@
+"""Scoring candidate actions with a trained model: the state is encoded once per decision.
+
+This is the point of an action-conditional model: with the first fusion layer split into a
+state part and an action part, one decision costs one pass of the three image stacks plus,
+per candidate, the action MLP and the fusion head. ``naive_probabilities`` runs the whole
+network per candidate; tests check both give the same probabilities.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from regrasp.model.network import VisuoTactileNet
+
+
+def _one(state: dict) -> dict:
+    """A batch of one state (adds the batch axis to unbatched arrays or tensors)."""
+    out = {}
+    for key, value in state.items():
+        t = torch.as_tensor(np.asarray(value)) if not torch.is_tensor(value) else value
+        out[key] = t if t.ndim == 4 else t.unsqueeze(0)
+    return out
+
+
+class FastScorer:
+    """Calibrated success probabilities of many action vectors for one state."""
+
+    def __init__(self, model: VisuoTactileNet, chunk: int = 8192):
+        self.model = model.eval()
+        self.chunk = chunk
+
+    @torch.no_grad()
+    def encode(self, state: dict) -> torch.Tensor:
+        images = {k: v for k, v in _one(state).items() if k != "action_vector"}
+        return self.model.encode_state(images)
+
+    @torch.no_grad()
+    def probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
+        """``state``: observation dict (images as in the dataset) or an encode() result."""
+        s = state if torch.is_tensor(state) else self.encode(state)
+        a, b = self.model.platt
+        v = torch.as_tensor(vectors, dtype=torch.float32)
+        out = [torch.sigmoid(a * self.model.score(s, v[i : i + self.chunk]) + b)
+               for i in range(0, len(v), self.chunk)]  # fmt: skip
+        return torch.cat(out).cpu().numpy()
+
+
+@torch.no_grad()
+def naive_probabilities(model: VisuoTactileNet, state: dict, vectors: np.ndarray,
+                        batch: int = 64) -> np.ndarray:  # fmt: skip
+    """The whole network per candidate (images repeated): the slow reference."""
+    model.eval()
+    one = _one(state)
+    a, b = model.platt
+    out = []
+    for i in range(0, len(vectors), batch):
+        v = torch.as_tensor(vectors[i : i + batch], dtype=torch.float32)
+        rep = {k: t.expand(len(v), *t.shape[1:]) for k, t in one.items() if k != "action_vector"}
+        out.append(torch.sigmoid(a * model(dict(rep, action_vector=v)) + b))
+    return torch.cat(out).numpy()

@@ -1,0 +1,100 @@
+"""Planner: ranges, the action vector, objectives, fast == naive scoring, search quality."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from regrasp.collect.protocol import gripper_frame_motion
+from regrasp.model.config import model_config
+from regrasp.model.network import VisuoTactileNet
+from regrasp.plan.actions import ActionRanges, action_vectors, sample_candidates
+from regrasp.plan.objectives import choose, max_success, min_force
+from regrasp.plan.scoring import FastScorer, naive_probabilities
+from regrasp.plan.search import CEMSearch, RandomSearch
+
+
+def test_candidates_respect_the_ranges_and_include_the_force_sweep():
+    c = sample_candidates(np.random.default_rng(0))
+    assert c.shape == (5000, 5)
+    assert np.all(np.abs(c[:, :3]) <= 0.02) and np.all(np.abs(c[:, 3]) <= math.radians(17))
+    assert np.all((c[:, 4] >= 4) & (c[:, 4] <= 25))
+    sweep = c[4900:]
+    assert np.all(sweep[:, :4] == 0) and sweep[0, 4] == 4 and sweep[-1, 4] == 25
+    narrow = sample_candidates(np.random.default_rng(0), 100, 0, ActionRanges(0.01, 5.0, (8, 9)))
+    assert np.all(np.abs(narrow[:, :3]) <= 0.01) and np.all(narrow[:, 4] >= 8)
+
+
+def test_action_vectors_match_the_datasets_layout():
+    c = np.array([[0.01, -0.005, 0.002, 0.1, 12.0]])
+    pose = np.array([0.05, 0.0, 0.04, 0.7])
+    v = action_vectors(c, pose, force_now_n=10.0)[0]
+    np.testing.assert_allclose(v[:5], [0.01, -0.005, 0.002, 0.1, 2.0], rtol=1e-6)
+    np.testing.assert_allclose(v[5:9], pose, rtol=1e-6)
+    np.testing.assert_allclose(v[9:], gripper_frame_motion(0.01, -0.005, 0.002, 0.7), rtol=1e-5)
+
+
+def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
+    cands = np.zeros((5, 5))
+    cands[:, 4] = [20, 6, 10, 4, 15]
+    p = np.array([0.99, 0.93, 0.95, 0.5, 0.91])
+    assert min_force(p, cands, 0.9) == 1  # 6 N is the least force with p > 0.9
+    assert max_success(p, cands) == 0
+    low = np.array([0.3, 0.8, 0.2, 0.1, 0.4])
+    assert min_force(low, cands, 0.9) == 1  # nobody qualifies: the most likely
+    assert choose("tradeoff", p, cands, weight=1.0) == 1
+    with pytest.raises(ValueError, match="objective must be one of"):
+        choose("fastest", p, cands)
+
+
+def _state(seed=0):
+    g = torch.Generator().manual_seed(seed)
+    s = {k: torch.randint(0, 256, (24, 32, 3), dtype=torch.uint8, generator=g)
+         for k in ("tactile_left", "tactile_right", "tactile_left_background",
+                   "tactile_right_background")}  # fmt: skip
+    s["rgb"] = torch.randint(0, 256, (32, 32, 3), dtype=torch.uint8, generator=g)
+    return s
+
+
+def test_fast_scorer_equals_the_naive_one():
+    torch.manual_seed(0)
+    model = VisuoTactileNet(model_config("tiny", "tactile_vision")).eval()
+    model.platt.copy_(torch.tensor([1.3, -0.2]))
+    cands = sample_candidates(np.random.default_rng(1), 300, 20)
+    vectors = action_vectors(cands, np.array([0.0, 0.0, 0.05, 0.3]), 10.0)
+    state = _state()
+    fast = FastScorer(model, chunk=128).probabilities(state, vectors)
+    naive = naive_probabilities(model, state, vectors)
+    np.testing.assert_allclose(fast, naive, rtol=1e-5, atol=1e-6)
+    assert fast.std() > 0  # the actions matter to this model
+
+
+def _peaked(cands: np.ndarray) -> np.ndarray:
+    """A known score: best at dx=1 cm, dz=-2 cm, 9 N."""
+    target = np.array([0.01, 0.0, -0.02, 0.0, 9.0])
+    scale = np.array([0.01, 0.01, 0.01, 0.3, 5.0])
+    return np.exp(-0.5 * (((cands - target) / scale) ** 2).sum(axis=1))
+
+
+def test_random_search_and_cem_find_a_known_optimum():
+    rs = RandomSearch().plan(_peaked, np.random.default_rng(0))
+    cem = CEMSearch(iterations=4, population=250).plan(_peaked, np.random.default_rng(0))
+    assert rs.evaluations == 5000 and cem.evaluations == 1000
+    assert rs.probability > 0.8 and cem.probability >= rs.probability - 0.05
+    error = np.abs(cem.action - np.array([0.01, 0.0, -0.02, 0.0, 9.0]))
+    assert np.all(error <= [0.004, 0.004, 0.004, 0.2, 2.0]), error
+    assert np.all(cem.action >= ActionRanges().low) and np.all(cem.action <= ActionRanges().high)
+
+
+def test_min_force_search_on_the_model_picks_less_force():
+    def score(c):  # holds with >= 8 N, better with more
+        return np.clip(0.6 + 0.02 * (c[:, 4] - 8), 0, 1) * (c[:, 4] >= 8) + 0.01
+
+    rng = np.random.default_rng(3)
+    gentle = RandomSearch(objective="min_force", threshold=0.9).plan(score, rng)
+    strong = RandomSearch().plan(score, np.random.default_rng(3))
+    assert gentle.probability > 0.9 and gentle.action[4] < strong.action[4]
+    assert gentle.action[4] == pytest.approx(23.0, abs=0.5)  # 0.6 + 0.02 * 15 = 0.9

@@ -1,0 +1,47 @@
+"""`regrasp evaluate --objects SET --policy learned|cylinder|random --out DIR`: Table 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from regrasp.evaluate.run import POLICIES
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("evaluate", help="grasp evaluation of a policy (Table 2)")
+    p.add_argument("--objects", default="easy", help="built-in set or object YAML (easy)")
+    p.add_argument("--policy", required=True, choices=POLICIES)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
+    p.add_argument("--objective", default="max_success", choices=["max_success", "min_force",
+                                                                  "tradeoff"])  # fmt: skip
+    p.add_argument("--search", default="random", choices=["random", "cem"])
+    p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
+    p.add_argument("--trials", type=int, default=10, help="per object (10)")
+    p.add_argument("--max-regrasps", type=int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from regrasp import fileio
+    from regrasp.evaluate.run import build_policy, evaluate
+    from regrasp.sim.objects import load_object_set
+
+    objects = load_object_set(args.objects)
+    policy = build_policy(args.policy, args.checkpoint, args.objective, args.search,
+                          args.threshold)  # fmt: skip
+    result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
+                      args.max_regrasps, progress=not args.no_progress)  # fmt: skip
+    config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()
+              if k != "run"}  # fmt: skip
+    fileio.write_text(args.out / "config.json", json.dumps(config, indent=2))
+    print((args.out / "table2.md").read_text())
+    ov = result["overall"]
+    print(
+        f"{args.policy}: {ov['successes']}/{ov['trials']} grasps held, set average "
+        f"{ov['set_average']:.1%}; wrote {args.out}/table2.md, table2.csv, metrics.json"
+    )
+    return 0

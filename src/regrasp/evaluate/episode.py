@@ -1,0 +1,61 @@
+"""One evaluation episode: place the object, let the policy regrasp until it lifts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from regrasp.policy.base import Policy
+from regrasp.sim.world import World
+
+
+@dataclass(frozen=True)
+class Episode:
+    object_name: str
+    success: bool
+    regrasps: int  # closes after the first one
+    force_n: float  # the force of the grasp that was lifted
+    forced_lift: bool  # the regrasp limit made it lift
+
+
+def _clip_motion(world: World, motion: np.ndarray) -> np.ndarray:
+    """Keep the target inside the workspace (a policy may ask for the edge)."""
+    ws = world.config.workspace
+    base = world.commanded_pose()
+    m = np.array(motion, dtype=float)
+    for axis, (lo, hi) in enumerate((ws.x_range_m, ws.y_range_m, ws.z_range_m)):
+        m[axis] = np.clip(m[axis], lo - base[axis] + 1e-6, hi - base[axis] - 1e-6)
+    return m
+
+
+def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.Generator,
+                max_regrasps: int = 10) -> Episode:  # fmt: skip
+    """Random object pose, the policy's start pose with open fingers, then its actions; at
+    the regrasp limit the current grasp is lifted."""
+    lo, hi = world.config.workspace.object_xy_range_m
+    world.reset(object_name, (rng.uniform(lo, hi), rng.uniform(lo, hi),
+                              rng.uniform(-math.pi, math.pi)))  # fmt: skip
+    start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
+    ws = world.config.workspace
+    start[0] = np.clip(start[0], *ws.x_range_m)
+    start[1] = np.clip(start[1], *ws.y_range_m)
+    start[2] = np.clip(start[2], *ws.z_range_m)
+    world.move_to(start)
+    closes = 0
+    while True:
+        action = policy.act(world.observe(), rng)
+        if action.keep_grasp and closes > 0:
+            success = world.lift_and_hold()
+            return Episode(object_name, success, closes - 1, world.force_command_n, False)
+        world.open()
+        world.move_relative(*_clip_motion(world, action.motion))
+        force = float(np.clip(action.force_n, world.config.gripper.min_force_n,
+                              world.config.gripper.max_force_n))  # fmt: skip
+        world.close(force)
+        closes += 1
+        forced = not action.lift and closes > max_regrasps
+        if action.lift or forced:
+            success = world.lift_and_hold()
+            return Episode(object_name, success, closes - 1, force, forced)

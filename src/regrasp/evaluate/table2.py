@@ -1,0 +1,91 @@
+"""The paper's Table 2: per-object success (k/N, %), set averages, Wilson 95% intervals."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections import defaultdict
+
+import numpy as np
+
+from regrasp.evaluate.episode import Episode
+
+# Table 2 of Calandra et al. 2018, average grasp success (%), real robot.
+PAPER_TABLE2 = {
+    "easy": {"vision": 63.2, "tactile_vision": 94.0, "cylinder": 75.9},
+    "hard": {"vision": 50.0, "tactile_vision": 73.6, "cylinder": 66.8},
+}
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion (95% by default)."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def aggregate(episodes: list[Episode]) -> dict:
+    """Per object and overall: trials, successes, success_rate, Wilson interval,
+    mean_regrasps, mean_force_n (over successful grasps). The set average is the mean of
+    the per-object rates, as the paper's."""
+    by_object: dict[str, list[Episode]] = defaultdict(list)
+    for e in episodes:
+        by_object[e.object_name].append(e)
+
+    def stats(eps: list[Episode]) -> dict:
+        k = sum(e.success for e in eps)
+        good = [e.force_n for e in eps if e.success]
+        lo, hi = wilson_interval(k, len(eps))
+        return {"trials": len(eps), "successes": k, "success_rate": k / len(eps),
+                "wilson_low": lo, "wilson_high": hi,
+                "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
+                "mean_force_n": float(np.mean(good)) if good else float("nan")}  # fmt: skip
+
+    per_object = {name: stats(eps) for name, eps in sorted(by_object.items())}
+    overall = stats(episodes)
+    overall["set_average"] = float(np.mean([s["success_rate"] for s in per_object.values()]))
+    return {"per_object": per_object, "overall": overall}
+
+
+def markdown(results: dict[str, dict], set_name: str) -> str:
+    """``results``: policy name -> aggregate(). One row per policy, one column per object."""
+    objects = sorted({o for r in results.values() for o in r["per_object"]})
+    head = (
+        "| Policy | "
+        + " | ".join(objects)
+        + " | Average (Wilson 95%) | Regrasps | Force (N) | Paper |"
+    )
+    lines = [f"Table 2, reproduced on the `{set_name}` objects (simulation).", "", head,
+             "|" + "---|" * (len(objects) + 5)]  # fmt: skip
+    for policy, r in results.items():
+        cells = []
+        for o in objects:
+            s = r["per_object"].get(o)
+            cells.append(
+                "-" if s is None else f"{s['success_rate']:.0%} ({s['successes']}/{s['trials']})"
+            )
+        ov = r["overall"]
+        paper = PAPER_TABLE2.get(set_name, {}).get(policy)
+        lines.append(
+            f"| {policy} | " + " | ".join(cells) + f" | {ov['set_average']:.1%} "
+            f"[{ov['wilson_low']:.0%}, {ov['wilson_high']:.0%}] | {ov['mean_regrasps']:.2f} | "
+            f"{ov['mean_force_n']:.1f} | {'-' if paper is None else f'{paper:.1f}%'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def to_csv(results: dict[str, dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["policy", "object", "trials", "successes", "success_rate", "wilson_low",
+                "wilson_high", "mean_regrasps", "mean_force_n"])  # fmt: skip
+    for policy, r in results.items():
+        for name, s in [*r["per_object"].items(), ("ALL", r["overall"])]:
+            w.writerow([policy, name, s["trials"], s["successes"], f"{s['success_rate']:.4f}",
+                        f"{s['wilson_low']:.4f}", f"{s['wilson_high']:.4f}",
+                        f"{s['mean_regrasps']:.3f}", f"{s['mean_force_n']:.3f}"])  # fmt: skip
+    return buf.getvalue()

@@ -1,0 +1,1 @@
+"""Grasping policies behind one interface: learned (model + planner), cylinder, random."""

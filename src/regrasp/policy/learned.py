@@ -1,0 +1,48 @@
+"""The learned policy: the action-conditional model plus the planner (paper, section IV-B).
+
+Each step encodes the observation once, scores the planner's candidates, executes the chosen
+regrasp (move, close with its force) and, when the chosen action's calibrated success
+probability is above the threshold (0.9), lifts as part of that regrasp.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from regrasp.model.network import VisuoTactileNet
+from regrasp.plan.actions import action_vectors
+from regrasp.plan.scoring import FastScorer
+from regrasp.plan.search import CEMSearch, RandomSearch
+from regrasp.policy.base import Action, collection_start_pose, fitted_cylinder
+
+IMAGE_KEYS = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
+              "tactile_right_background")  # fmt: skip
+
+
+@dataclass
+class LearnedPolicy:
+    model: VisuoTactileNet
+    search: RandomSearch | CEMSearch = field(default_factory=RandomSearch)
+    threshold: float = 0.9
+    name: str = "learned"
+
+    def __post_init__(self) -> None:
+        self.scorer = FastScorer(self.model)
+
+    def start(self, scene_points, camera_pos, rng) -> np.ndarray:
+        return collection_start_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
+
+    def act(self, observation: dict, rng: np.random.Generator) -> Action:
+        state = self.scorer.encode({k: observation[k] for k in IMAGE_KEYS})
+        pose = np.asarray(observation["pose"], dtype=float)
+        force_now = float(observation["force"][0])
+
+        def score(candidates: np.ndarray) -> np.ndarray:
+            return self.scorer.probabilities(state, action_vectors(candidates, pose, force_now))
+
+        decision = self.search.plan(score, rng)
+        a = decision.action
+        return Action(a[:4].copy(), float(a[4]), decision.probability > self.threshold,
+                      decision.probability)  # fmt: skip

@@ -1,0 +1,56 @@
+"""Policies in closed loop: the cylinder baseline, lifting only above the threshold, the
+regrasp limit, and the random baseline's stability classifier."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from regrasp.evaluate.episode import run_episode
+from regrasp.model.config import model_config
+from regrasp.model.network import VisuoTactileNet
+from regrasp.plan.search import RandomSearch
+from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
+from regrasp.policy.learned import LearnedPolicy
+
+
+def test_cylinder_baseline_grasps_the_centroid_with_10_n(world):
+    rng = np.random.default_rng(0)
+    ep = run_episode(world, CylinderPolicy(), "cup", rng)
+    assert ep.regrasps == 0 and ep.force_n == 10.0 and not ep.forced_lift
+    assert ep.success  # a 215 g cup at mu 0.8 is held with 10 N at its middle
+    p = world.object_position()
+    assert abs(world.pose()[0] - p[0]) < 0.02 and abs(world.pose()[1] - p[1]) < 0.02
+
+
+def _model():
+    torch.manual_seed(0)
+    return VisuoTactileNet(model_config("tiny", "tactile_vision")).eval()
+
+
+def test_learned_policy_lifts_only_above_the_threshold(world):
+    small = RandomSearch(n_random=50, n_force_sweep=10)
+    rng = np.random.default_rng(1)
+    eager = LearnedPolicy(_model(), small, threshold=0.0)
+    ep = run_episode(world, eager, "cup", rng, max_regrasps=5)
+    assert ep.regrasps == 0 and not ep.forced_lift
+    never = LearnedPolicy(_model(), small, threshold=1.01)
+    ep = run_episode(world, never, "cup", np.random.default_rng(2), max_regrasps=3)
+    assert ep.forced_lift and ep.regrasps == 3  # stopped by the limit, then lifted
+    action = never.act(world.observe(), np.random.default_rng(3))
+    assert not action.lift and 0.0 <= action.predicted_success <= 1.0
+
+
+@pytest.mark.parametrize("p_stable, regrasps", [(1.0, 0), (0.0, 3)])
+def test_random_baseline_regrasps_until_the_classifier_agrees(world, p_stable, regrasps):
+    calls = []
+
+    def stable(obs):
+        calls.append(float(obs["force"][0]))
+        return p_stable
+
+    policy = RandomRegraspPolicy(stable=stable, threshold=0.9, max_attempts=4)
+    ep = run_episode(world, policy, "cup", np.random.default_rng(4), max_regrasps=10)
+    # the first close is attempt 1; then lift the grasp at once, or after attempt 4
+    assert ep.regrasps == regrasps and all(f > 0 for f in calls)

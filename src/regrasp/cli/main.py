@@ -13,6 +13,7 @@ from regrasp.cli import (
     evaluate_cmd,
     objects_cmd,
     plan_bench_cmd,
+    report_cmd,
     sim_demo,
     train_cmd,
 )
@@ -29,6 +30,7 @@ COMMANDS = (
     train_cmd,
     crossval_cmd,
     plan_bench_cmd,
+    report_cmd,
 )
 
 

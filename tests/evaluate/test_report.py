@@ -1,0 +1,44 @@
+"""`regrasp report`: gathers Table 1 and Table 2 into Markdown and HTML."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from regrasp.evaluate.episode import Episode
+from regrasp.evaluate.report import markdown_to_html, write_report
+from regrasp.evaluate.table2 import aggregate
+
+
+def test_report_from_a_run_folder(tmp_path):
+    run = tmp_path / "run"
+    for policy, ok in (("cylinder", True), ("tactile_vision", False)):
+        d = run / "table2" / "easy" / policy
+        d.mkdir(parents=True)
+        agg = aggregate([Episode("cup", ok, 0, 10.0, False), Episode("cup", True, 1, 8.0, False)])
+        (d / "metrics.json").write_text(json.dumps(agg))
+    (run / "crossval").mkdir()
+    (run / "crossval" / "table1.md").write_text(
+        "| Model | Accuracy |\n|---|---|\n| Chance | 50% |\n"
+    )
+    md, page = write_report(run)
+    text = md.read_text()
+    assert "Grasping the `easy` objects (Table 2)" in text and "Predicting grasp outcomes" in text
+    assert text.index("| tactile_vision |") < text.index("| cylinder |")  # learned first
+    assert "94.0%" in text and "75.9%" in text  # the paper's averages beside ours
+    html = page.read_text()
+    assert html.count("<table>") == 2 and "<th>Model</th>" in html and "<td>Chance</td>" in html
+
+
+def test_empty_or_missing_run_folder(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no such run folder"):
+        write_report(tmp_path / "nope")
+    with pytest.raises(FileNotFoundError, match="nothing to report"):
+        write_report(tmp_path)
+
+
+def test_markdown_to_html_escapes_and_renders():
+    page = markdown_to_html("# T <x>\n\n`code`\n\n![cap](a.png)\n\n```\n<raw>\n```\n", "t")
+    assert "<h1>T &lt;x&gt;</h1>" in page and "<code>code</code>" in page
+    assert '<img src="a.png"' in page and "&lt;raw&gt;" in page

@@ -11,6 +11,7 @@ from regrasp.cli import (
     crossval_cmd,
     dataset_cmd,
     evaluate_cmd,
+    min_force_cmd,
     objects_cmd,
     plan_bench_cmd,
     report_cmd,
@@ -31,6 +32,7 @@ COMMANDS = (
     crossval_cmd,
     plan_bench_cmd,
     report_cmd,
+    min_force_cmd,
 )
 
 

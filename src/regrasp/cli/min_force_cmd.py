@@ -1,0 +1,32 @@
+"""`regrasp min-force --checkpoint C [--object green_tea_cup] --out DIR`: the paper's
+minimum-force experiment (max_success vs min_force)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("min-force", help="max_success vs min_force grasps of one object")
+    p.add_argument("--checkpoint", required=True, help="model folder or checkpoint.pt")
+    p.add_argument("--objects", default="easy")
+    p.add_argument("--object", default="green_tea_cup")
+    p.add_argument("--trials", type=int, default=100, help="grasps per objective (100)")
+    p.add_argument("--threshold", type=float, default=0.9)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True)
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from regrasp.evaluate.min_force import min_force_experiment
+    from regrasp.evaluate.run import build_policy
+    from regrasp.sim.objects import load_object_set
+
+    objects = load_object_set(args.objects)
+    objects.get(args.object)
+    policies = {o: build_policy("learned", args.checkpoint, o, "random", args.threshold)
+                for o in ("max_success", "min_force")}  # fmt: skip
+    min_force_experiment(objects, args.object, policies, args.out, args.trials, args.seed)
+    print((args.out / "min_force.md").read_text())
+    return 0

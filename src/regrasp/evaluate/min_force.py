@@ -1,0 +1,77 @@
+"""The paper's minimum-force experiment: max_success vs min_force on one object.
+
+The paper: 95/100 grasps at a mean of 20 N with max_success, 94/100 at a mean of 10 N with
+min_force, on a "green tea cup". Here both objectives run N grasps of the same object with the
+same model; the output is a table and force histograms.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from regrasp import fileio
+from regrasp.evaluate.episode import run_episode
+from regrasp.evaluate.table2 import wilson_interval
+from regrasp.sim.objects import ObjectSet
+from regrasp.sim.world import World
+
+PAPER = {"max_success": (95, 100, 20.0), "min_force": (94, 100, 10.0)}
+
+
+def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, out: Path,
+                         trials: int, seed: int, max_regrasps: int = 10) -> dict:  # fmt: skip
+    """``policies``: objective name -> policy. Same object poses for both objectives."""
+    if trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {trials}")
+    objects.get(object_name)
+    world = World(objects)
+    results = {}
+    for objective, policy in policies.items():
+        eps = [run_episode(world, policy, object_name, np.random.default_rng([seed, t]),
+                           max_regrasps) for t in range(trials)]  # fmt: skip
+        forces = [e.force_n for e in eps if e.success]
+        k = sum(e.success for e in eps)
+        lo, hi = wilson_interval(k, trials)
+        results[objective] = {"trials": trials, "successes": k, "success_rate": k / trials,
+                              "wilson_low": lo, "wilson_high": hi,
+                              "mean_force_n": float(np.mean(forces)) if forces else float("nan"),
+                              "forces_n": forces}  # fmt: skip
+    world.close_renderer()
+    out.mkdir(parents=True, exist_ok=True)
+    fileio.write_text(out / "min_force.json", json.dumps(results, indent=2))
+    lines = [f"Minimum-force grasps of `{object_name}` ({trials} grasps per objective).", "",
+             "| Objective | Success, ours | Mean force of successes, ours | Paper (real robot) |",
+             "|---|---|---|---|"]  # fmt: skip
+    for objective, r in results.items():
+        pk, pn, pf = PAPER[objective]
+        lines.append(f"| {objective} | {r['successes']}/{r['trials']} ({r['success_rate']:.0%}, "
+                     f"Wilson 95% [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}]) | "
+                     f"{r['mean_force_n']:.1f} N | {pk}/{pn} at {pf:.0f} N |")  # fmt: skip
+    fileio.write_text(out / "min_force.md", "\n".join(lines) + "\n")
+    _histogram(results, out / "min_force_hist.png")
+    return results
+
+
+def _histogram(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    fig, ax = plt.subplots(figsize=(5, 3.2), dpi=110)
+    bins = np.linspace(4, 25, 15)
+    for objective, r in results.items():
+        ax.hist(r["forces_n"], bins=bins, alpha=0.6,
+                label=f"{objective} (mean {r['mean_force_n']:.1f} N)")  # fmt: skip
+    ax.set(xlabel="grasping force of successful grasps (N)", ylabel="grasps")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.canvas.draw()
+    w, h = fig.canvas.get_width_height()
+    image = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba()).convert("RGB")
+    plt.close(fig)
+    fileio.save_png(path, image)

@@ -29,7 +29,8 @@ def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
         raise ValueError(f"--policy {name} needs --checkpoint (a trained model)")
     from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
 
-    model = model_from_checkpoint(load_checkpoint(checkpoint))
+    ckpt = load_checkpoint(checkpoint)
+    model = model_from_checkpoint(ckpt)
     if name == "random":
         from regrasp.plan.actions import action_vectors
         from regrasp.plan.scoring import FastScorer
@@ -50,7 +51,7 @@ def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
                else RandomSearch(objective=objective, threshold=threshold))  # fmt: skip
     if search not in ("random", "cem"):
         raise ValueError(f"--search must be random or cem, got {search!r}")
-    return LearnedPolicy(model, planner, threshold)
+    return LearnedPolicy(model, planner, threshold, name=ckpt["variant"])
 
 
 def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, seed: int,

@@ -38,6 +38,10 @@ class LearnedPolicy:
         state = self.scorer.encode({k: observation[k] for k in IMAGE_KEYS})
         pose = np.asarray(observation["pose"], dtype=float)
         force_now = float(observation["force"][0])
+        if force_now <= 0.0:
+            # Open fingers: training saw this state only as a released grasp, whose force
+            # change is relative to the released force (4-25 N); take the range's middle.
+            force_now = float(np.mean(self.search.ranges.force_range_n))
 
         def score(candidates: np.ndarray) -> np.ndarray:
             return self.scorer.probabilities(state, action_vectors(candidates, pose, force_now))

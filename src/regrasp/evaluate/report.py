@@ -106,7 +106,8 @@ def markdown_to_html(md: str, title: str) -> str:
              "padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;"
              "font-size:13px}th,td{border:1px solid #ccc;padding:4px 8px;text-align:left}"
              "th{background:#f2f2f2}pre{background:#f7f7f7;padding:1em;overflow-x:auto;"
-             "font-size:12px}img{max-width:100%}figcaption{color:#666;font-size:12px}")  # fmt: skip
+             "font-size:12px}img{max-width:100%;max-height:520px}figcaption{color:#666;"
+             "font-size:12px}table{display:block;overflow-x:auto}")  # fmt: skip
     head = f"<meta charset='utf-8'><title>{html.escape(title)}</title><style>{style}</style>"
     return f"<!doctype html><html><head>{head}</head><body>{''.join(body)}</body></html>\n"
 

@@ -39,6 +39,7 @@ def test_empty_or_missing_run_folder(tmp_path):
 
 
 def test_markdown_to_html_escapes_and_renders():
-    page = markdown_to_html("# T <x>\n\n`code`\n\n![cap](a.png)\n\n```\n<raw>\n```\n", "t")
+    page = markdown_to_html("# T <x>\n\n`code` **b**\n\n![cap](a.png)\n\n```\n<raw>\n```\n", "t")
     assert "<h1>T &lt;x&gt;</h1>" in page and "<code>code</code>" in page
+    assert "<strong>b</strong>" in page
     assert '<img src="a.png"' in page and "&lt;raw&gt;" in page

@@ -64,6 +64,7 @@ def build_markdown(run: Path) -> str:
 
 def _inline(text: str) -> str:
     text = html.escape(text)
+    text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
     return re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
 
 

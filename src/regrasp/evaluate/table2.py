@@ -52,29 +52,33 @@ def aggregate(episodes: list[Episode]) -> dict:
 
 
 def markdown(results: dict[str, dict], set_name: str) -> str:
-    """``results``: policy name -> aggregate(). One row per policy, one column per object."""
+    """``results``: policy name -> aggregate(). Objects as rows, one column per policy (the
+    paper's table transposed, so that it fits a page), then the set's summary rows."""
+    policies = list(results)
     objects = sorted({o for r in results.values() for o in r["per_object"]})
-    head = (
-        "| Policy | "
-        + " | ".join(objects)
-        + " | Average (Wilson 95%) | Regrasps | Force (N) | Paper |"
-    )
-    lines = [f"Table 2, reproduced on the `{set_name}` objects (simulation).", "", head,
-             "|" + "---|" * (len(objects) + 5)]  # fmt: skip
-    for policy, r in results.items():
+    header = "| Object | " + " | ".join(policies) + " |"
+    rule = "|---|" + "---|" * len(policies)
+    lines = [f"Table 2, reproduced on the `{set_name}` objects (simulation).", "", header, rule]
+    for o in objects:
         cells = []
-        for o in objects:
-            s = r["per_object"].get(o)
+        for p in policies:
+            s = results[p]["per_object"].get(o)
             cells.append(
                 "-" if s is None else f"{s['success_rate']:.0%} ({s['successes']}/{s['trials']})"
             )
-        ov = r["overall"]
-        paper = PAPER_TABLE2.get(set_name, {}).get(policy)
-        lines.append(
-            f"| {policy} | " + " | ".join(cells) + f" | {ov['set_average']:.1%} "
-            f"[{ov['wilson_low']:.0%}, {ov['wilson_high']:.0%}] | {ov['mean_regrasps']:.2f} | "
-            f"{ov['mean_force_n']:.1f} | {'-' if paper is None else f'{paper:.1f}%'} |"
-        )
+        lines.append(f"| {o} | " + " | ".join(cells) + " |")
+    ov = {p: results[p]["overall"] for p in policies}
+    paper = PAPER_TABLE2.get(set_name, {})
+    summary = [
+        ("**Average** (Wilson 95%)", lambda o: f"**{o['set_average']:.1%}** "
+                                               f"[{o['wilson_low']:.0%}, {o['wilson_high']:.0%}]"),
+        ("Mean regrasps", lambda o: f"{o['mean_regrasps']:.2f}"),
+        ("Mean force of successes (N)", lambda o: f"{o['mean_force_n']:.1f}"),
+    ]  # fmt: skip
+    for label, fmt in summary:
+        lines.append(f"| {label} | " + " | ".join(fmt(ov[p]) for p in policies) + " |")
+    lines.append("| Paper, real robot (average) | " + " | ".join(
+        f"{paper[p]:.1f}%" if p in paper else "-" for p in policies) + " |")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

@@ -107,10 +107,7 @@ def sample_action(rng: np.random.Generator, cfg: CollectConfig,
     m = t.max_translation_m
     turn = math.radians(rng.uniform(-t.max_rotation_deg, t.max_rotation_deg))
     motion = np.array([rng.uniform(-m, m), rng.uniform(-m, m), rng.uniform(-m, m), turn])
-    ws = cfg.sim.workspace
-    for axis, (lo, hi) in enumerate((ws.x_range_m, ws.y_range_m, ws.z_range_m)):
-        base = commanded_pose[axis]
-        motion[axis] = np.clip(motion[axis], lo - base + 1e-6, hi - base - 1e-6)
+    motion = cfg.sim.workspace.clip_motion(commanded_pose, motion)
     force = rng.uniform(*t.force_range_n)
     return motion, force
 

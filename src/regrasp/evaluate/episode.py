@@ -20,16 +20,6 @@ class Episode:
     forced_lift: bool  # the regrasp limit made it lift
 
 
-def _clip_motion(world: World, motion: np.ndarray) -> np.ndarray:
-    """Keep the target inside the workspace (a policy may ask for the edge)."""
-    ws = world.config.workspace
-    base = world.commanded_pose()
-    m = np.array(motion, dtype=float)
-    for axis, (lo, hi) in enumerate((ws.x_range_m, ws.y_range_m, ws.z_range_m)):
-        m[axis] = np.clip(m[axis], lo - base[axis] + 1e-6, hi - base[axis] - 1e-6)
-    return m
-
-
 def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.Generator,
                 max_regrasps: int = 10) -> Episode:  # fmt: skip
     """Random object pose, the policy's start pose with open fingers, then its actions; at
@@ -50,7 +40,7 @@ def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.G
             success = world.lift_and_hold()
             return Episode(object_name, success, closes - 1, world.force_command_n, False)
         world.open()
-        world.move_relative(*_clip_motion(world, action.motion))
+        world.move_relative(*ws.clip_motion(world.commanded_pose(), action.motion))
         force = float(np.clip(action.force_n, world.config.gripper.min_force_n,
                               world.config.gripper.max_force_n))  # fmt: skip
         world.close(force)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
+import numpy as np
+
 # Taxim's GelSight calibration: 640x480 pixels at 0.0295 mm/pixel. Keeping this field of view
 # keeps the optics calibrated; lower resolutions resample the same 18.88 x 14.16 mm area.
 TAXIM_FOV_W_MM = 640 * 0.0295
@@ -74,6 +76,13 @@ class WorkspaceConfig:
     z_range_m: tuple[float, float] = (0.01, 0.40)  # pad centre; pads end 9 mm below it
     object_xy_range_m: tuple[float, float] = (-0.10, 0.10)
     object_out_of_bounds_m: float = 0.16  # beyond: out of reach for grasp + regrasp
+
+    def clip_motion(self, base_pose, motion):
+        """``motion`` (dx, dy, dz, ...) cut so that base_pose + motion stays inside (m)."""
+        m = np.array(motion, dtype=float)
+        for axis, (lo, hi) in enumerate((self.x_range_m, self.y_range_m, self.z_range_m)):
+            m[axis] = np.clip(m[axis], lo - base_pose[axis] + 1e-6, hi - base_pose[axis] - 1e-6)
+        return m
 
 
 @dataclass(frozen=True)

@@ -25,8 +25,20 @@ def _context_class():
     return mujoco.GLContext
 
 
+def _preload_torchvision() -> None:
+    """Import torchvision before the first OpenGL context: importing it after Mesa's software
+    renderer is loaded crashes the process (segmentation fault; seen with torch 2.14.1,
+    torchvision 0.29.1 and Mesa 22.3.6 llvmpipe). A world and a model share many processes."""
+    try:
+        import torchvision  # noqa: F401
+    except ImportError:
+        pass
+
+
 def _gl_context(width: int, height: int):
     key = (width, height)
+    if not _GL_CONTEXTS:
+        _preload_torchvision()
     if key not in _GL_CONTEXTS:
         ctx = _context_class()(width, height)
         _GL_CONTEXTS[key] = ctx

@@ -12,6 +12,7 @@ from regrasp.collect.protocol import gripper_frame_motion
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.actions import ActionRanges, action_vectors, sample_candidates
+from regrasp.plan.bench import synthetic_state
 from regrasp.plan.objectives import choose, max_success, min_force
 from regrasp.plan.scoring import FastScorer, naive_probabilities
 from regrasp.plan.search import CEMSearch, RandomSearch
@@ -50,22 +51,13 @@ def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
         choose("fastest", p, cands)
 
 
-def _state(seed=0):
-    g = torch.Generator().manual_seed(seed)
-    s = {k: torch.randint(0, 256, (24, 32, 3), dtype=torch.uint8, generator=g)
-         for k in ("tactile_left", "tactile_right", "tactile_left_background",
-                   "tactile_right_background")}  # fmt: skip
-    s["rgb"] = torch.randint(0, 256, (32, 32, 3), dtype=torch.uint8, generator=g)
-    return s
-
-
 def test_fast_scorer_equals_the_naive_one():
     torch.manual_seed(0)
     model = VisuoTactileNet(model_config("tiny", "tactile_vision")).eval()
     model.platt.copy_(torch.tensor([1.3, -0.2]))
     cands = sample_candidates(np.random.default_rng(1), 300, 20)
     vectors = action_vectors(cands, np.array([0.0, 0.0, 0.05, 0.3]), 10.0)
-    state = _state()
+    state = synthetic_state()
     fast = FastScorer(model, chunk=128).probabilities(state, vectors)
     naive = naive_probabilities(model, state, vectors)
     np.testing.assert_allclose(fast, naive, rtol=1e-5, atol=1e-6)

@@ -112,7 +112,7 @@ def sample_action(rng: np.random.Generator, cfg: CollectConfig,
     return motion, force
 
 
-def _state(world: World, obs: dict, force_before: float) -> dict[str, Any]:
+def _state(obs: dict, force_before: float) -> dict[str, Any]:
     return {
         "rgb": obs["rgb"],
         "tactile_left": obs["tactile_left"],
@@ -151,13 +151,13 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig) -> TrialResult:
     world.move_to(_initial_grasp(rng, cfg, cyl))
     force0 = rng.uniform(*cfg.trial.force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
-    s_grasp = _state(world, world.observe(), force0)
+    s_grasp = _state(world.observe(), force0)
     motion, force1 = sample_action(rng, cfg, world.commanded_pose())
     world.open()
-    s_release = _state(world, world.observe(), force0)
+    s_release = _state(world.observe(), force0)
     world.move_relative(*motion)
     world.close(force1)
-    s_hold = _state(world, world.observe(), force1)
+    s_hold = _state(world.observe(), force1)
     success = world.lift_and_hold()
     after = {s: world.tactile_image(s) for s in ("left", "right")}
     label_tactile = all(

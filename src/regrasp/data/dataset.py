@@ -91,18 +91,11 @@ class GraspDataset(torch.utils.data.Dataset):
 
     def vectors(self, name: str) -> np.ndarray:
         """One small per-example field (e.g. ``action``, ``trial_id``) for every row, in order."""
-        out = []
-        by_shard: dict[int, list[int]] = {}
-        for s, r in self._rows:
-            by_shard.setdefault(s, []).append(r)
-        chunks = {}
-        for s, rows in by_shard.items():
-            chunks[s] = self._file(s)[name][:][rows]
-        cursor = dict.fromkeys(by_shard, 0)
+        columns: dict[int, np.ndarray] = {}  # one read of the field per shard
         for s, _ in self._rows:
-            out.append(chunks[s][cursor[s]])
-            cursor[s] += 1
-        return np.asarray(out)
+            if s not in columns:
+                columns[s] = self._file(s)[name][:]
+        return np.asarray([columns[s][r] for s, r in self._rows])
 
     def subset(self, rows: np.ndarray) -> GraspDataset:
         """A view on some of this dataset's rows (shares nothing mutable)."""

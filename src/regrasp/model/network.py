@@ -101,12 +101,16 @@ class VisuoTactileNet(nn.Module):
                 - batch[f"tactile_{side}_background"].to(dev).float()) / 255.0  # fmt: skip
         return self._images(diff, generator) / self.tactile_std
 
-    def action_input(self, action_vector: torch.Tensor) -> torch.Tensor:
-        """The 12 numbers (8 without pose), normalised by the training set's statistics."""
+    def action_columns(self, action_vector: torch.Tensor) -> torch.Tensor:
+        """The 12 numbers, or 8 without the pose for the no_pose variant (not normalised)."""
         a = action_vector.to(self.action_mean.device).float()
         if not self.cfg.use_pose:
             a = torch.cat([a[:, : POSE_COLUMNS.start], a[:, POSE_COLUMNS.stop :]], dim=1)
-        return (a - self.action_mean) / self.action_std
+        return a
+
+    def action_input(self, action_vector: torch.Tensor) -> torch.Tensor:
+        """The action columns normalised by the training set's statistics."""
+        return (self.action_columns(action_vector) - self.action_mean) / self.action_std
 
     # ------------------------------------------------------------ network
     def encode_state(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:

@@ -151,7 +151,7 @@ def fit_normalization(model: VisuoTactileNet, train: GraspDataset, seed: int) ->
 
     vec = action_vector(train.vectors("action"), train.vectors("pose"),
                         train.vectors("action_gripper_frame"))  # fmt: skip
-    x = model.action_input(torch.from_numpy(vec)) * model.action_std + model.action_mean
+    x = model.action_columns(torch.from_numpy(vec))
     model.action_mean.copy_(x.mean(0))
     model.action_std.copy_(x.std(0).clamp_min(1e-6))
     rng = np.random.default_rng(seed)

@@ -9,12 +9,21 @@ from pathlib import Path
 from PIL import Image
 
 
-def _replace_from_temp(path: Path, write) -> None:
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def replace_atomically(path: Path, write, suffix: str = ".tmp") -> None:
+    """``write(tmp)`` into a temporary file beside ``path``, then rename it over ``path``.
+    The file gets the permissions of a normally created one (mkstemp's are 0600)."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -22,8 +31,19 @@ def _replace_from_temp(path: Path, write) -> None:
 
 
 def save_png(path: Path, image: Image.Image) -> None:
-    _replace_from_temp(path, lambda tmp: image.save(tmp, format="PNG"))
+    replace_atomically(path, lambda tmp: image.save(tmp, format="PNG"))
 
 
 def write_text(path: Path, text: str) -> None:
-    _replace_from_temp(path, lambda tmp: Path(tmp).write_text(text))
+    replace_atomically(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def save_figure(fig, path: Path, dpi: int = 110) -> None:
+    """A Matplotlib figure as a PNG, atomically (rendered with the Agg canvas)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig.set_dpi(dpi)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+    save_png(path, image.convert("RGB"))

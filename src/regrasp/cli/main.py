@@ -7,6 +7,7 @@ import sys
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
 from regrasp.cli import (
+    analyze_cmd,
     collect_cmd,
     crossval_cmd,
     dataset_cmd,
@@ -14,6 +15,7 @@ from regrasp.cli import (
     min_force_cmd,
     objects_cmd,
     plan_bench_cmd,
+    record_cmd,
     report_cmd,
     sim_demo,
     train_cmd,
@@ -33,6 +35,8 @@ COMMANDS = (
     plan_bench_cmd,
     report_cmd,
     min_force_cmd,
+    record_cmd,
+    analyze_cmd,
 )
 
 

@@ -60,9 +60,8 @@ def _histogram(results: dict, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from PIL import Image
 
-    fig, ax = plt.subplots(figsize=(5, 3.2), dpi=110)
+    fig, ax = plt.subplots(figsize=(5, 3.2))
     bins = np.linspace(4, 25, 15)
     for objective, r in results.items():
         ax.hist(r["forces_n"], bins=bins, alpha=0.6,
@@ -70,8 +69,5 @@ def _histogram(results: dict, path: Path) -> None:
     ax.set(xlabel="grasping force of successful grasps (N)", ylabel="grasps")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.canvas.draw()
-    w, h = fig.canvas.get_width_height()
-    image = Image.frombuffer("RGBA", (w, h), fig.canvas.buffer_rgba()).convert("RGB")
+    fileio.save_figure(fig, path, dpi=110)
     plt.close(fig)
-    fileio.save_png(path, image)

@@ -76,4 +76,6 @@ def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, 
     fileio.write_text(out / "table2.md", markdown(results, set_name))
     fileio.write_text(out / "table2.csv", to_csv(results))
     fileio.write_text(out / "metrics.json", json.dumps(result, indent=2))
+    fileio.write_text(out / "episodes.jsonl",
+                      "".join(json.dumps(e.to_dict()) + "\n" for e in episodes))  # fmt: skip
     return result

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -73,6 +73,10 @@ class World:
         self._force_cmd_n = 0.0
         # Wall time spent per kind of work since construction (s); benchmarks read it.
         self.timings_s = {"physics": 0.0, "camera": 0.0, "gelsight": 0.0}
+        # Called as hook(world) every frame_interval_s of simulated time (a video recorder).
+        self.frame_hook: Callable[[World], None] | None = None
+        self.frame_interval_s = 0.1
+        self._next_frame_s = 0.0
         cam = self.config.camera
         self.rgb_intrinsics = Intrinsics.from_fovy(
             cam.fovy_deg, cam.rgb_height_px, cam.rgb_width_px
@@ -111,6 +115,7 @@ class World:
         self._ids()
         mujoco.mj_resetDataKeyframe(model, self.data, 0)
         self._force_cmd_n = 0.0
+        self._next_frame_s = float(self.data.time)
         self._finger_velocity(self.config.gripper.open_speed_m_s, 30.0)
         mujoco.mj_forward(model, self.data)
         self._settle_object()
@@ -309,7 +314,22 @@ class World:
     def _step_for(self, seconds: float) -> None:
         n = max(1, int(round(seconds / self.model.opt.timestep)))
         with self._timed("physics"):
+            self._mj_step(n)
+
+    def _mj_step(self, n: int) -> None:
+        """n physics steps; with a frame hook, in pieces that end on its frame times."""
+        if self.frame_hook is None:
             mujoco.mj_step(self.model, self.data, n)
+            return
+        dt = self.model.opt.timestep
+        while n > 0:
+            due = max(1, int(math.ceil((self._next_frame_s - self.data.time) / dt - 1e-9)))
+            k = min(n, due)
+            mujoco.mj_step(self.model, self.data, k)
+            n -= k
+            if self.data.time >= self._next_frame_s - 1e-9:
+                self._next_frame_s = self.data.time + self.frame_interval_s
+                self.frame_hook(self)
 
     def _settle_object(self, max_s: float = 3.0) -> None:
         """Step until the object rests (an unstable shape may tip over first)."""
@@ -352,7 +372,7 @@ class World:
         with self._timed("physics"):
             for s in _min_jerk(np.arange(1, n + 1) / n):
                 self.data.ctrl[self._act_ee] = start + s * (target - start)
-                mujoco.mj_step(self.model, self.data, steps_per)
+                self._mj_step(steps_per)
         self._step_for(SETTLE_S)
 
     # ---------------------------------------------------------------- commands

@@ -100,10 +100,5 @@ def reliability_diagram(labels: np.ndarray, before: np.ndarray, after: np.ndarra
            xlim=(0, 1), ylim=(0, 1), title="Reliability on held-out examples")  # fmt: skip
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    canvas = fig.canvas
-    canvas.draw()
-    from PIL import Image
-
-    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).convert("RGB")
+    fileio.save_figure(fig, path)
     plt.close(fig)
-    fileio.save_png(path, image)

@@ -1,0 +1,289 @@
+"""What the learned model does (paper, "Understanding the Learned Visuo-Tactile Model").
+
+Four PNG figures, each with the numbers behind it in ``analyses.json``:
+
+- ``force_sweep.png``: predicted success against the grasp force (zero motion) for a
+  stable and an unstable held-out contact state, and the median over all of them;
+- ``height_sweep.png``: predicted success against a vertical motion of -2 to +2 cm;
+- ``action_histograms.png``: the regrasps the tactile+vision policy executed in its
+  successful evaluation grasps (the paper: almost 50% of z-motions at the maximum -2 cm);
+- ``move_down.png``: the held-out examples for which the ``no_pose`` model (which cannot see
+  the height above the table) predicts the most and the least gain from moving down 2 cm,
+  with their GelSight difference images.
+
+"Held-out" is the validation split of the model's own training run (its ``config.json``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regrasp.plan.actions import ActionRanges, action_vectors
+
+PAPER_RANGES = ActionRanges()
+
+IMAGE_KEYS = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
+              "tactile_right_background")  # fmt: skip
+
+
+def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0):
+    """(model, scorer, states): the model and up to ``max_states`` held-out ``grasp`` examples
+    (the state before the regrasp) where both GelSights show contact, each a dataset item."""
+    from regrasp.collect.labels import tactile_contact
+    from regrasp.plan.scoring import FastScorer
+    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
+    from regrasp.train.loop import TrainConfig, make_splits
+
+    model_dir = Path(model_dir)
+    config_path = model_dir / "config.json"
+    if not config_path.is_file():
+        raise FileNotFoundError(f"{config_path}: no training config (a `regrasp train` folder?)")
+    config = json.loads(config_path.read_text())
+    model = model_from_checkpoint(load_checkpoint(model_dir))
+    data = Path(config["data"])
+    if not data.is_dir():
+        raise FileNotFoundError(f"{data}: the dataset {model_dir} was trained on is not here")
+    train_cfg = TrainConfig(**{**config["train"], "kinds": ("grasp",)})
+    val = make_splits(data, train_cfg, config["folds"], config["fold"])[2]
+    states = []
+    for r in np.random.default_rng(seed).permutation(len(val)):
+        item = val[int(r)]
+        if all(tactile_contact(item[f"tactile_{s}"].numpy(),
+                               item[f"tactile_{s}_background"].numpy())
+               for s in ("left", "right")):  # fmt: skip
+            states.append(item)
+            if len(states) == max_states:
+                break
+    if not states:
+        raise ValueError(f"{model_dir}: no held-out example with contact on both GelSights")
+    return model, FastScorer(model), states
+
+
+def _sweep(scorer, item: dict, candidates: np.ndarray) -> np.ndarray:
+    state = scorer.encode({k: item[k] for k in IMAGE_KEYS})
+    pose = item["pose"].numpy().astype(float)
+    vec = action_vectors(candidates, pose, float(item["force_before"]))
+    return scorer.probabilities(state, vec)
+
+
+def force_candidates(forces_n: np.ndarray) -> np.ndarray:
+    c = np.zeros((len(forces_n), 5))
+    c[:, 4] = forces_n
+    return c
+
+
+def height_candidates(dz_m: np.ndarray, force_n: float) -> np.ndarray:
+    c = np.zeros((len(dz_m), 5))
+    c[:, 2] = dz_m
+    c[:, 4] = force_n
+    return c
+
+
+def _state_images(ax_row, item: dict, title: str) -> None:
+    from regrasp.sim.montage import tactile_difference
+
+    pics = [(item["rgb"].numpy(), "front camera")]
+    for side in ("left", "right"):
+        diff = tactile_difference(item[f"tactile_{side}"].numpy(),
+                                  item[f"tactile_{side}_background"].numpy())  # fmt: skip
+        pics.append((diff, f"GelSight {side} (diff.)"))
+    for ax, (img, label) in zip(ax_row, pics, strict=True):
+        ax.imshow(img)
+        ax.set_title(label, fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    ax_row[0].set_ylabel(title, fontsize=8)
+
+
+def force_sweep(model_dir, out_png: Path, ranges: ActionRanges = PAPER_RANGES) -> dict:
+    plt = _pyplot()
+    _, scorer, states = held_out_states(model_dir)
+    forces = np.linspace(*ranges.force_range_n, 43)
+    curves = np.stack([_sweep(scorer, s, force_candidates(forces)) for s in states])
+    stable = int(np.argmax(curves.mean(1)))
+    drop = curves.max(1) - curves[:, -1]  # how much the strongest grasp loses to the best
+    unstable = int(np.argmax(drop)) if drop.max() > 0.02 else int(np.argmin(curves.mean(1)))
+    fig = plt.figure(figsize=(11, 5.6), layout="constrained")
+    grid = fig.add_gridspec(2, 3, height_ratios=[2.2, 1])
+    picks = [(stable, "stable contact (highest mean)"),
+             (unstable, "unstable contact (largest loss at 25 N)")]  # fmt: skip
+    for col, (i, label) in enumerate(picks):
+        ax = fig.add_subplot(grid[0, col])
+        outcome = "held" if float(states[i]["label"]) > 0.5 else "dropped"
+        ax.plot(forces, curves[i], lw=2)
+        ax.set_title(f"{label}\n{states[i]['object_name']}, after its regrasp: {outcome}",
+                     fontsize=9)  # fmt: skip
+        ax.set_xlabel("grasp force (N), no motion")
+        ax.set_ylim(0, 1)
+        ax.grid(alpha=0.3)
+        if col == 0:
+            ax.set_ylabel("predicted success")
+        cells = grid[1, col].subgridspec(1, 3)
+        _state_images([fig.add_subplot(cells[0, k]) for k in range(3)], states[i], "")
+    ax = fig.add_subplot(grid[0, 2])
+    q25, q50, q75 = np.percentile(curves, [25, 50, 75], axis=0)
+    ax.fill_between(forces, q25, q75, alpha=0.3, label="interquartile range")
+    ax.plot(forces, q50, lw=2, label="median")
+    ax.set_title(f"all {len(states)} held-out contact states", fontsize=9)
+    ax.set_xlabel("grasp force (N), no motion")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    rising = float(np.mean(curves[:, -1] > curves[:, 0]))
+    fig.suptitle(f"Predicted success vs force ({rising:.0%} of states predict more success "
+                 "at 25 N than at 4 N)", fontsize=10)  # fmt: skip
+    _save(fig, out_png)
+    return {"states": len(states), "forces_n": forces.tolist(),
+            "stable": {"object": states[stable]["object_name"], "p": curves[stable].tolist()},
+            "unstable": {"object": states[unstable]["object_name"],
+                         "p": curves[unstable].tolist()},
+            "median_p": q50.tolist(), "fraction_rising": rising}  # fmt: skip
+
+
+def height_sweep(model_dir, out_png: Path, ranges: ActionRanges = PAPER_RANGES) -> dict:
+    plt = _pyplot()
+    _, scorer, states = held_out_states(model_dir)
+    m = ranges.max_translation_m
+    dz = np.linspace(-m, m, 41)
+    curves = np.stack([_sweep(scorer, s, height_candidates(dz, float(s["force_before"])))
+                       for s in states])  # fmt: skip
+    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
+    for c in curves[:: max(1, len(curves) // 8)][:8]:
+        ax.plot(dz * 100, c, lw=0.8, alpha=0.5, color="grey")
+    q25, q50, q75 = np.percentile(curves, [25, 50, 75], axis=0)
+    ax.fill_between(dz * 100, q25, q75, alpha=0.3, label="interquartile range")
+    ax.plot(dz * 100, q50, lw=2, label=f"median of {len(states)} held-out states")
+    down = float(np.mean(curves[:, 0] > curves[:, -1]))
+    ax.set_title(f"Predicted success vs height change (force unchanged, no other motion);\n"
+                 f"{down:.0%} of states prefer -2 cm to +2 cm", fontsize=9)  # fmt: skip
+    ax.set_xlabel("vertical motion dz (cm)")
+    ax.set_ylabel("predicted success")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    _save(fig, out_png)
+    return {"states": len(states), "dz_m": dz.tolist(), "median_p": q50.tolist(),
+            "fraction_prefer_down": down}  # fmt: skip
+
+
+def read_episodes(paths: list[Path]) -> list[dict]:
+    episodes = []
+    for path in paths:
+        if not Path(path).is_file():
+            raise FileNotFoundError(f"{path}: no episodes (written by `regrasp evaluate`)")
+        episodes += [json.loads(line) for line in Path(path).read_text().splitlines() if line]
+    return episodes
+
+
+def action_histograms(episode_files: list[Path], out_png: Path, policy: str,
+                      ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+    """Histograms of every regrasp executed in the successful episodes."""
+    plt = _pyplot()
+    episodes = read_episodes(episode_files)
+    actions = [a for e in episodes if e["success"] for a in e["actions"]]
+    m_cm = ranges.max_translation_m * 100
+    panels = [("dx_m", "x motion (cm)", 100, (-m_cm, m_cm)),
+              ("dy_m", "y motion (cm)", 100, (-m_cm, m_cm)),
+              ("dz_m", "z motion (cm)", 100, (-m_cm, m_cm)),
+              ("dyaw_rad", "rotation (deg)", 180 / math.pi,
+               (-ranges.max_rotation_deg, ranges.max_rotation_deg)),
+              ("force_n", "force (N)", 1, ranges.force_range_n)]  # fmt: skip
+    fig, axes = plt.subplots(1, len(panels), figsize=(13, 2.8), layout="constrained")
+    summary: dict[str, Any] = {"policy": policy, "episodes": len(episodes),
+                               "successful": sum(e["success"] for e in episodes),
+                               "actions": len(actions)}  # fmt: skip
+    for ax, (key, label, scale, lim) in zip(axes, panels, strict=True):
+        values = np.array([a[key] for a in actions], dtype=float) * scale
+        if len(values):
+            ax.hist(
+                values, bins=np.linspace(*lim, 15), weights=np.full(len(values), 1 / len(values))
+            )
+            summary[f"mean_{key}"] = float(values.mean())
+        ax.set_xlabel(label)
+        ax.set_xlim(*lim)
+    axes[0].set_ylabel("fraction of regrasps")
+    dz = np.array([a["dz_m"] for a in actions])
+    at_max_down = float(np.mean(dz <= -0.95 * ranges.max_translation_m)) if len(dz) else 0.0
+    summary["fraction_dz_at_max_down"] = at_max_down
+    fig.suptitle(f"Regrasps of {policy} in its {summary['successful']} successful grasps "
+                 f"({len(actions)} regrasps; {at_max_down:.0%} of z-motions at the maximum "
+                 "-2 cm)", fontsize=10)  # fmt: skip
+    _save(fig, out_png)
+    return summary
+
+
+def move_down(model_dir, out_png: Path, k: int = 3,
+              ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+    """Held-out states with the most and least predicted gain of moving down the full range
+    against not moving (force unchanged), for a model without the pose input."""
+    plt = _pyplot()
+    model, scorer, states = held_out_states(model_dir)
+    if model.cfg.use_pose:
+        raise ValueError(f"{model_dir}: the move-down analysis needs a no_pose model (one "
+                         "that cannot read the height above the table)")  # fmt: skip
+    m = ranges.max_translation_m
+    gain = np.array([np.diff(_sweep(scorer, s, height_candidates(np.array([0.0, -m]),
+                                                                 float(s["force_before"]))))[0]
+                     for s in states])  # fmt: skip
+    order = np.argsort(gain)
+    k = min(k, len(states) // 2) or 1
+    picks = [(int(i), "most") for i in order[::-1][:k]] + [(int(i), "least") for i in order[:k]]
+    fig, axes = plt.subplots(len(picks), 3, figsize=(7.5, 2.3 * len(picks)),
+                             layout="constrained", squeeze=False)  # fmt: skip
+    rows = []
+    for row, (i, which) in zip(axes, picks, strict=True):
+        s = states[i]
+        z_cm = float(s["pose"][2]) * 100
+        _state_images(row, s, f"{which}: {gain[i]:+.2f}\n{s['object_name']}\nz {z_cm:.1f} cm")
+        rows.append({"object": s["object_name"], "gain": float(gain[i]), "z_m": z_cm / 100,
+                     "trial_id": int(s["trial_id"]), "which": which})  # fmt: skip
+    fig.suptitle("Predicted gain of moving down 2 cm (no_pose model, held-out examples)",
+                 fontsize=10)  # fmt: skip
+    _save(fig, out_png)
+    return {"states": len(states), "median_gain": float(np.median(gain)),
+            "fraction_positive": float(np.mean(gain > 0)), "examples": rows}  # fmt: skip
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> None:
+    from regrasp import fileio
+
+    fileio.save_figure(fig, path)
+    _pyplot().close(fig)
+
+
+def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | None = None,
+                 episode_files: list[Path] | None = None,
+                 policy: str = "tactile_vision") -> dict:  # fmt: skip
+    """The figures whose inputs are given, into ``out``; returns (and writes) their numbers."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {}
+    if model_dir is not None:
+        results["force_sweep"] = force_sweep(model_dir, out / "force_sweep.png")
+        results["height_sweep"] = height_sweep(model_dir, out / "height_sweep.png")
+    if episode_files:
+        results["action_histograms"] = action_histograms(
+            episode_files, out / "action_histograms.png", policy
+        )
+    if no_pose_dir is not None:
+        results["move_down"] = move_down(no_pose_dir, out / "move_down.png")
+    if not results:
+        raise ValueError("nothing to analyse: give a model, a no_pose model or episodes")
+    from regrasp import fileio
+
+    fileio.write_text(out / "analyses.json", json.dumps(results, indent=2))
+    return results

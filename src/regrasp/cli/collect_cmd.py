@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from regrasp.collect.protocol import CollectConfig
+from regrasp.collect.protocol import CollectConfig, OnPolicyConfig
 from regrasp.collect.workers import BACKENDS, collect
 from regrasp.sim.objects import load_object_set
 
@@ -20,6 +20,18 @@ def add_parser(sub) -> None:
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--address", default=None, help="Ray cluster address (with --backend ray)")
     p.add_argument("--shard-trials", type=int, default=20, help="trials per shard file (20)")
+    p.add_argument(
+        "--policy",
+        default=None,
+        metavar="CHECKPOINT",
+        help="on-policy data: regrasps chosen by this trained model (folder or .pt)",
+    )
+    p.add_argument(
+        "--exploration",
+        type=float,
+        default=0.2,
+        help="with --policy: the fraction of trials with a random regrasp (0.2)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -28,7 +40,16 @@ def run(args) -> int:
     if args.shard_trials < 1:
         raise ValueError(f"--shard-trials must be at least 1, got {args.shard_trials}")
     objects = load_object_set(args.objects)
-    cfg = CollectConfig(objects=str(args.objects), seed=args.seed, shard_trials=args.shard_trials)
+    on_policy = None
+    if args.policy is not None:
+        from regrasp.collect.workers import checkpoint_sha256
+        from regrasp.train.checkpoint import load_checkpoint
+
+        load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
+        on_policy = OnPolicyConfig(checkpoint=str(args.policy), exploration=args.exploration,
+                                   checkpoint_sha256=checkpoint_sha256(args.policy))  # fmt: skip
+    cfg = CollectConfig(objects=str(args.objects), seed=args.seed,
+                        shard_trials=args.shard_trials, on_policy=on_policy)  # fmt: skip
     start = time.perf_counter()
     added = collect(objects, args.trials, args.out, cfg, workers=args.workers,
                     backend=args.backend, address=args.address,

@@ -9,7 +9,7 @@ from regrasp.model.config import PRESETS, VARIANTS
 
 def add_parser(sub) -> None:
     p = sub.add_parser("crossval", help="K-fold cross-validation by object (Table 1)")
-    p.add_argument("data", type=Path)
+    p.add_argument("data", type=Path, nargs="+", help="dataset folder(s)")
     p.add_argument("--folds", type=int, default=3)
     p.add_argument("--preset", default="cpu", choices=list(PRESETS))
     p.add_argument("--out", type=Path, required=True)

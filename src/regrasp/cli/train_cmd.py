@@ -9,7 +9,12 @@ from regrasp.model.config import PRESETS, VARIANTS
 
 def add_parser(sub) -> None:
     p = sub.add_parser("train", help="train the visuo-tactile outcome model")
-    p.add_argument("data", type=Path, help="dataset folder from `regrasp collect`")
+    p.add_argument(
+        "data",
+        type=Path,
+        nargs="+",
+        help="dataset folder(s) from `regrasp collect` (several: trained on all)",
+    )
     p.add_argument("--variant", default="tactile_vision", choices=list(VARIANTS))
     p.add_argument("--preset", default="cpu", choices=list(PRESETS))
     p.add_argument("--out", type=Path, required=True)

@@ -35,6 +35,22 @@ class TrialConfig:
 
 
 @dataclass(frozen=True)
+class OnPolicyConfig:
+    """Regrasps chosen by a learned model (the paper's second round of data): with
+    probability ``exploration`` a trial's regrasp is the random one, otherwise the model's
+    max_success choice."""
+
+    checkpoint: str = ""
+    checkpoint_sha256: str = ""  # a retrained model at the same path is another dataset
+    exploration: float = 0.2
+    threshold: float = 0.9
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.exploration <= 1.0:
+            raise ValueError(f"--exploration must be within [0, 1], got {self.exploration}")
+
+
+@dataclass(frozen=True)
 class CollectConfig:
     """Everything that determines a dataset; saved with it and checked on resume."""
 
@@ -43,9 +59,13 @@ class CollectConfig:
     trial: TrialConfig = field(default_factory=TrialConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     shard_trials: int = 25
+    on_policy: OnPolicyConfig | None = None  # None: the paper's random regrasps
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        d = asdict(self)
+        if self.on_policy is None:  # random-regrasp datasets read as before on-policy existed
+            del d["on_policy"]
+        return d
 
 
 @dataclass
@@ -138,8 +158,10 @@ def _example(state: dict, kind: str, motion: np.ndarray, force_after: float, **m
     }
 
 
-def run_trial(world: World, trial_id: int, cfg: CollectConfig) -> TrialResult:
-    """Steps 1-8 of the protocol (docs/dataset.md) for trial ``trial_id``."""
+def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> TrialResult:
+    """Steps 1-8 of the protocol (docs/dataset.md) for trial ``trial_id``. With ``policy``
+    (a learned policy, for ``cfg.on_policy``) the regrasp is the policy's choice, except with
+    probability ``cfg.on_policy.exploration``."""
     rng = np.random.default_rng([cfg.seed, trial_id])
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
@@ -151,8 +173,13 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig) -> TrialResult:
     world.move_to(_initial_grasp(rng, cfg, cyl))
     force0 = rng.uniform(*cfg.trial.force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
-    s_grasp = _state(world.observe(), force0)
+    obs = world.observe()
+    s_grasp = _state(obs, force0)
     motion, force1 = sample_action(rng, cfg, world.commanded_pose())
+    if policy is not None and rng.random() >= cfg.on_policy.exploration:
+        chosen = policy.act(obs, rng)
+        motion = cfg.sim.workspace.clip_motion(world.commanded_pose(), chosen.motion)
+        force1 = float(np.clip(chosen.force_n, *cfg.trial.force_range_n))
     world.open()
     s_release = _state(world.observe(), force0)
     world.move_relative(*motion)

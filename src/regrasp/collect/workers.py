@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from regrasp import fileio
-from regrasp.collect.protocol import CollectConfig, run_trial
+from regrasp.collect.protocol import CollectConfig, OnPolicyConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import DatasetError, list_shards, read_index, shard_name, write_shard
 from regrasp.sim.objects import ObjectSet
@@ -95,6 +95,39 @@ def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[i
     return chunks
 
 
+def checkpoint_sha256(path: str | Path) -> str:
+    import hashlib
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / "checkpoint.pt"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such checkpoint (--policy needs a trained model)")
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def load_policy(on_policy: OnPolicyConfig):
+    """The learned max_success policy of an on-policy collection, checked against the hash
+    the collection was started with."""
+    import torch
+
+    from regrasp.plan.search import RandomSearch
+    from regrasp.policy.learned import LearnedPolicy
+    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
+
+    if checkpoint_sha256(on_policy.checkpoint) != on_policy.checkpoint_sha256:
+        raise DatasetError(f"{on_policy.checkpoint} changed since this collection started")
+    torch.set_num_threads(1)  # one core per worker, as the simulation
+    ckpt = load_checkpoint(on_policy.checkpoint)
+    search = RandomSearch(objective="max_success", threshold=on_policy.threshold)
+    return LearnedPolicy(model_from_checkpoint(ckpt), search, on_policy.threshold,
+                         name=ckpt["variant"])  # fmt: skip
+
+
 class Collector:
     """Holds one World and turns chunks of trial ids into shards. One per worker."""
 
@@ -104,6 +137,7 @@ class Collector:
 
         self.cfg, self.out = cfg, Path(out)
         self.world = World(objects, cfg.sim)
+        self.policy = None if cfg.on_policy is None else load_policy(cfg.on_policy)
         self.attrs = {"collect_config": cfg.to_dict(), "objects_sha256": objects.content_sha256,
                       "objects_source": objects.source}  # fmt: skip
 
@@ -113,7 +147,7 @@ class Collector:
         summary = ChunkSummary()
         examples = []
         for trial_id in trial_ids:
-            result = run_trial(self.world, trial_id, self.cfg)
+            result = run_trial(self.world, trial_id, self.cfg, self.policy)
             examples.extend(result.examples)
             summary.trials += 1
             summary.successes += int(result.success)

@@ -24,15 +24,28 @@ def action_vector(action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarra
     return np.concatenate([action, pose, gripper_frame], axis=-1).astype(np.float32)
 
 
-class GraspDataset(torch.utils.data.Dataset):
-    """Examples of a dataset folder. ``kinds`` and ``objects`` filter; ``label`` picks the
-    simulator's (``label_sim``) or the tactile detector's (``label_tactile``) outcome."""
+def dataset_roots(root: str | Path | Iterable[str | Path]) -> list[Path]:
+    """One folder or several, checked: each must exist, none twice."""
+    roots = [Path(root)] if isinstance(root, str | Path) else [Path(r) for r in root]
+    if not roots:
+        raise DatasetError("no dataset folder given")
+    for r in roots:
+        if not r.is_dir():
+            raise DatasetError(f"{r}: no such dataset folder")
+    if len({r.resolve() for r in roots}) != len(roots):
+        raise DatasetError(f"a dataset folder is given twice: {[str(r) for r in roots]}")
+    return roots
 
-    def __init__(self, root: str | Path, kinds: Iterable[str] = KINDS,
+
+class GraspDataset(torch.utils.data.Dataset):
+    """Examples of one dataset folder or several (say, the first round and an on-policy
+    round). ``kinds`` and ``objects`` filter; ``label`` picks the simulator's (``label_sim``)
+    or the tactile detector's (``label_tactile``) outcome."""
+
+    def __init__(self, root: str | Path | Iterable[str | Path], kinds: Iterable[str] = KINDS,
                  objects: Iterable[str] | None = None, label: str = "label_sim"):  # fmt: skip
-        self.root = Path(root)
-        if not self.root.is_dir():
-            raise DatasetError(f"{self.root}: no such dataset folder")
+        self.roots = dataset_roots(root)
+        self.root = self.roots[0]
         self.kinds = tuple(kinds)
         unknown = set(self.kinds) - set(KINDS)
         if unknown:
@@ -40,9 +53,14 @@ class GraspDataset(torch.utils.data.Dataset):
         if label not in ("label_sim", "label_tactile"):
             raise ValueError(f"label must be label_sim or label_tactile, got {label!r}")
         self.label = label
-        self.shards = list_shards(self.root)
-        if not self.shards:
-            raise DatasetError(f"{self.root}: no finalized shard-*.h5 files")
+        self.shards, shard_root = [], []
+        for k, r in enumerate(self.roots):
+            found = list_shards(r)
+            if not found:
+                raise DatasetError(f"{r}: no finalized shard-*.h5 files")
+            self.shards += found
+            shard_root += [k] * len(found)
+        self._shard_root = shard_root
         wanted = None if objects is None else set(objects)
         rows, names, labels = [], [], []
         for s, shard in enumerate(self.shards):
@@ -88,6 +106,12 @@ class GraspDataset(torch.utils.data.Dataset):
             trial_id=int(f["trial_id"][r]),
         )
         return item
+
+    def trial_keys(self) -> np.ndarray:
+        """A trial identifier unique across the folders: folder index * 2**32 + trial id."""
+        ids = self.vectors("trial_id").astype(np.int64)
+        roots = np.array([self._shard_root[s] for s, _ in self._rows], dtype=np.int64)
+        return roots * (1 << 32) + ids
 
     def vectors(self, name: str) -> np.ndarray:
         """One small per-example field (e.g. ``action``, ``trial_id``) for every row, in order."""

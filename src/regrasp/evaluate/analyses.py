@@ -45,11 +45,14 @@ def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0)
         raise FileNotFoundError(f"{config_path}: no training config (a `regrasp train` folder?)")
     config = json.loads(config_path.read_text())
     model = model_from_checkpoint(load_checkpoint(model_dir))
-    data = Path(config["data"])
-    if not data.is_dir():
-        raise FileNotFoundError(f"{data}: the dataset {model_dir} was trained on is not here")
+    data = [config["data"]] if isinstance(config["data"], str) else config["data"]
+    if not all(Path(d).is_dir() for d in data):
+        raise FileNotFoundError(
+            f"{', '.join(data)}: the dataset {model_dir} was trained on "
+            "is not here (paths are relative to where it was trained)"
+        )
     train_cfg = TrainConfig(**{**config["train"], "kinds": ("grasp",)})
-    val = make_splits(data, train_cfg, config["folds"], config["fold"])[2]
+    val = make_splits([Path(d) for d in data], train_cfg, config["folds"], config["fold"])[2]
     states = []
     for r in np.random.default_rng(seed).permutation(len(val)):
         item = val[int(r)]

@@ -27,14 +27,19 @@ class CheckpointError(ValueError):
     """A checkpoint that cannot be used here; the message names the file and the reason."""
 
 
-def dataset_fingerprint(root: Path) -> str:
-    """Hash of the collection config and the shards' names and sizes."""
+def dataset_fingerprint(root: Path | list[Path]) -> str:
+    """Hash of the collection config and the shards' names and sizes (of each folder, in
+    order, when several)."""
+    roots = [root] if isinstance(root, str | Path) else list(root)
     h = hashlib.sha256()
-    meta = Path(root) / "collection.json"
-    if meta.is_file():
-        h.update(meta.read_bytes())
-    for shard in list_shards(root):
-        h.update(f"{shard.name}:{shard.stat().st_size}".encode())
+    for k, r in enumerate(roots):
+        if k:
+            h.update(b"\0next folder\0")
+        meta = Path(r) / "collection.json"
+        if meta.is_file():
+            h.update(meta.read_bytes())
+        for shard in list_shards(Path(r)):
+            h.update(f"{shard.name}:{shard.stat().st_size}".encode())
     return h.hexdigest()
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from regrasp import fileio
+from regrasp.data.dataset import dataset_roots
 from regrasp.train.loop import TrainConfig, train
 
 DEFAULT_VARIANTS = ("vision", "tactile", "tactile_vision", "tactile_vision_no_action")
@@ -45,12 +46,14 @@ def _mean_se(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), se
 
 
-def crossval(data: str | Path, out: str | Path, preset: str, cfg: TrainConfig, folds: int = 3,
+def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
+             cfg: TrainConfig, folds: int = 3,
              variants: tuple[str, ...] = DEFAULT_VARIANTS,
              progress: bool = True) -> dict[str, Any]:  # fmt: skip
     """Train variants x folds under ``out/VARIANT/foldI``; write table1.md/.csv, crossval.json.
     Runs already finished (their metrics.json exists) are read back, not retrained."""
-    data, out = Path(data), Path(out)
+    data = dataset_roots(data)
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs: dict[str, list[dict]] = {}
     start = time.perf_counter()
@@ -77,7 +80,7 @@ def crossval(data: str | Path, out: str | Path, preset: str, cfg: TrainConfig, f
     result = {
         "preset": preset,
         "folds": folds,
-        "data": str(data),
+        "data": ", ".join(map(str, data)),
         "train_config": {
             "iterations": cfg.iterations,
             "batch_size": cfg.batch_size,

@@ -28,7 +28,7 @@ import torch.distributed as dist
 import torch.nn.functional as F
 
 from regrasp import fileio
-from regrasp.data.dataset import GraspDataset, object_folds
+from regrasp.data.dataset import GraspDataset, dataset_roots, object_folds
 from regrasp.data.schema import KINDS
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet, load_pretrained
@@ -88,10 +88,10 @@ def _split_trials(trial_ids: np.ndarray, fraction: float, seed: int, salt: int,
     return np.isin(trial_ids, list(chosen))
 
 
-def make_splits(root: Path, cfg: TrainConfig, folds: int | None, fold: int | None):
+def make_splits(root: Path | list[Path], cfg: TrainConfig, folds: int | None, fold: int | None):
     """(train, calib, val) datasets; val is the held-out fold when folds are given."""
     everything = GraspDataset(root, cfg.kinds, label=cfg.label)
-    trials = everything.vectors("trial_id")
+    trials = everything.trial_keys()
     names = everything.object_names
     if folds:
         if fold is None or not 0 <= fold < folds:
@@ -103,7 +103,8 @@ def make_splits(root: Path, cfg: TrainConfig, folds: int | None, fold: int | Non
     is_calib = ~is_val & _split_trials(trials, cfg.calib_fraction, cfg.seed, salt=2, among=~is_val)
     is_train = ~is_val & ~is_calib
     if not is_train.any() or not is_val.any() or not is_calib.any():
-        raise ValueError(f"{root}: too few trials to split into train, calibration and "
+        where = ", ".join(map(str, dataset_roots(root)))
+        raise ValueError(f"{where}: too few trials to split into train, calibration and "
                          f"validation ({len(np.unique(trials))} trials)")  # fmt: skip
     return tuple(everything.subset(np.nonzero(m)[0]) for m in (is_train, is_calib, is_val))
 
@@ -207,7 +208,7 @@ def _weights_in_sync(model: torch.nn.Module, world: int) -> bool:
     return all(torch.equal(g, gathered[0]) for g in gathered)
 
 
-def train(data: str | Path, out: str | Path, variant: str, preset: str,
+def train(data: str | Path | list[str | Path], out: str | Path, variant: str, preset: str,
           cfg: TrainConfig | None = None, folds: int | None = None, fold: int | None = None,
           pretrained: str | None = None, resume: bool = False, progress: bool = True,
           stop_after: int | None = None) -> dict[str, Any]:  # fmt: skip
@@ -215,7 +216,8 @@ def train(data: str | Path, out: str | Path, variant: str, preset: str,
 
     ``stop_after`` ends this run early at that iteration with a checkpoint (a time slice of
     a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
-    data, out = Path(data), Path(out)
+    data = dataset_roots(data)
+    out = Path(out)
     cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
     mcfg = model_config(preset, variant)
     if cfg.iterations < 1:
@@ -237,7 +239,9 @@ def train(data: str | Path, out: str | Path, variant: str, preset: str,
                 f"{ckpt_path}: a '{state['preset']}' preset model, not '{preset}'"
             )
         if state["dataset_fingerprint"] != fingerprint:
-            raise ValueError(f"{ckpt_path} was trained on another dataset than {data}")
+            raise ValueError(
+                f"{ckpt_path} was trained on another dataset than {', '.join(map(str, data))}"
+            )
         model.load_state_dict(state["model"])
         start = int(state["iteration"])
     else:
@@ -260,7 +264,8 @@ def train(data: str | Path, out: str | Path, variant: str, preset: str,
         sched.load_state_dict(state["scheduler"])
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
-        config = {"variant": variant, "preset": preset, "data": str(data), "folds": folds,
+        config = {"variant": variant, "preset": preset, "data": [str(d) for d in data],
+                  "folds": folds,
                   "fold": fold, "train": asdict(cfg), "model": mcfg.to_dict(),
                   "world_size": world}  # fmt: skip
         fileio.write_text(out / "config.json", json.dumps(config, indent=2))

@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/regrasp sim-demo --objects easy --object green_tea_cup --out runs/demo/sim
+	$(BIN)/regrasp demo --out runs/demo --scale small
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

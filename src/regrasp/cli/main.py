@@ -11,6 +11,7 @@ from regrasp.cli import (
     collect_cmd,
     crossval_cmd,
     dataset_cmd,
+    demo_cmd,
     evaluate_cmd,
     min_force_cmd,
     objects_cmd,
@@ -37,6 +38,7 @@ COMMANDS = (
     min_force_cmd,
     record_cmd,
     analyze_cmd,
+    demo_cmd,
 )
 
 

@@ -50,8 +50,8 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
         lines.append(f"| {objective} | {r['successes']}/{r['trials']} ({r['success_rate']:.0%}, "
                      f"Wilson 95% [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}]) | "
                      f"{r['mean_force_n']:.1f} N | {pk}/{pn} at {pf:.0f} N |")  # fmt: skip
-    fileio.write_text(out / "min_force.md", "\n".join(lines) + "\n")
     _histogram(results, out / "min_force_hist.png")
+    fileio.write_text(out / "min_force.md", "\n".join(lines) + "\n")  # written last
     return results
 
 

@@ -1,8 +1,11 @@
 """`regrasp report RUN_DIR`: one Markdown and one HTML page of what a run folder holds.
 
-It gathers, where present: the dataset summary and example grid (``RUN_DIR/data``), Table 1
-(``RUN_DIR/crossval/table1.md``) with a reliability diagram, and Table 2 per object set
-(``RUN_DIR/table2/SET/POLICY/metrics.json``, one folder per policy).
+It gathers, where present: the demo's scale and stage times (``demo.json``), the dataset
+summary and example grid (``data/``), the trained models' held-out metrics
+(``models/VARIANT/metrics.json``, ``models_round2/``), Table 1 (``crossval/table1.md``),
+Table 2 per object set (``table2/SET/POLICY/metrics.json``, one folder per policy), the
+minimum-force experiment (``min_force/``), the analyses figures (``analyses/``) and a recorded
+episode (``episode.gif``).
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ def _table2_sections(run: Path) -> list[str]:
         for name in sorted(found, key=lambda n: (POLICY_ORDER + (n,)).index(n)):
             results[name] = json.loads((found[name] / "metrics.json").read_text())
         if results:
-            out += [f"## Grasping the `{set_dir.name}` objects (Table 2)", "",
+            title = SET_TITLES.get(set_dir.name, set_dir.name)
+            out += [f"## Grasping the `{title}` objects (Table 2)", "",
                     table2_markdown(results, set_dir.name),
                     "Per object: success rate (successes/trials). Average: the mean of the "
                     "per-object rates, with the Wilson 95% interval of all trials pooled. "
@@ -38,9 +42,137 @@ def _table2_sections(run: Path) -> list[str]:
     return out
 
 
+SET_TITLES = {"hard_round1": "hard (models of the first round)",
+              "hard": "hard"}  # fmt: skip
+
+
+def _demo_section(run: Path) -> list[str]:
+    path = run / "demo.json"
+    if not path.is_file():
+        return []
+    meta = json.loads(path.read_text())
+    scale = meta["scale"]
+    rows = ["| Stage | Wall time |", "|---|---|"]
+    total = 0.0
+    for name, st in meta.get("stages", {}).items():
+        rows.append(f"| {name} | {st['seconds'] / 60:.1f} min |")
+        total += st["seconds"]
+    rows.append(f"| **all stages** | **{total / 60:.1f} min** |")
+    iterations = scale["iterations"] or "the preset's"
+    sizes = (f"{scale['train_trials']} self-supervised trials on the `train` objects; "
+             f"`{scale['preset']}` model preset, "
+             f"{iterations} iterations, validated on held-out "
+             f"objects (fold 0 of {scale['folds']}); {scale['eval_trials']} grasps per object "
+             f"and policy; {scale['min_force_trials']} minimum-force grasps per objective; "
+             + (f"{scale['on_policy_trials']} on-policy trials, then retraining."
+                if scale["on_policy_trials"] else "no on-policy round."))  # fmt: skip
+    return [f"Demo at scale **{scale['name']}**: {sizes}", "", *rows, ""]
+
+
+def _models_section(run: Path) -> list[str]:
+    out = []
+    for folder, title in (("models", "first round"), ("models_round2", "after on-policy round")):
+        found = sorted(run.glob(f"{folder}/*/metrics.json"))
+        if not found:
+            continue
+        out += [f"## Trained models ({title})", "",
+                "| Model | Train / calib. / val. examples | Val. accuracy | Chance | AUC | "
+                "ECE before / after Platt |", "|---|---|---|---|---|---|"]  # fmt: skip
+        for path in found:
+            m = json.loads(path.read_text())
+            out.append(
+                f"| {path.parent.name} | {m['n_train']} / {m['n_calib']} / "
+                f"{m['n_val']} | {m['val_accuracy']:.1%} | {m['chance']:.1%} | "
+                f"{m['val_auc']:.3f} | {m['ece_before']:.3f} / {m['ece_after']:.3f} |"
+            )
+        fold = json.loads(found[0].read_text()).get("fold")
+        where = ("objects held out of training" if fold is not None
+                 else "trials held out of training")  # fmt: skip
+        out += ["", f"Validation on {where}; Platt scaling fitted on a separate 10% of the "
+                "training trials.", ""]  # fmt: skip
+        rel = run / folder / "tactile_vision" / "reliability.png"
+        if rel.is_file():
+            out += [f"![reliability of tactile_vision, {title}]({rel.relative_to(run)})", ""]
+    return out
+
+
+def _min_force_section(run: Path) -> list[str]:
+    md = run / "min_force" / "min_force.md"
+    if not md.is_file():
+        return []
+    out = ["## Minimum-force grasps", "", md.read_text(), ""]
+    if (run / "min_force" / "min_force_hist.png").is_file():
+        out += ["![force of the successful grasps per objective](min_force/min_force_hist.png)",
+                ""]  # fmt: skip
+    return out
+
+
+ANALYSES = (
+    ("force_sweep", "Predicted success against grasp force"),
+    ("height_sweep", "Predicted success against height change"),
+    ("action_histograms", "Regrasps chosen in successful grasps"),
+    ("move_down", "Where the model wants to move down"),
+)
+
+
+def _analyses_section(run: Path) -> list[str]:
+    path = run / "analyses" / "analyses.json"
+    if not path.is_file():
+        return []
+    numbers = json.loads(path.read_text())
+    out = ["## What the model learned", ""]
+    facts = []
+    if "force_sweep" in numbers:
+        facts.append(
+            f"{numbers['force_sweep']['fraction_rising']:.0%} of held-out contact "
+            "states are predicted more successful at 25 N than at 4 N"
+        )
+    if "height_sweep" in numbers:
+        facts.append(
+            f"{numbers['height_sweep']['fraction_prefer_down']:.0%} prefer moving "
+            "2 cm down to 2 cm up"
+        )
+    if "action_histograms" in numbers:
+        facts.append(
+            f"{numbers['action_histograms']['fraction_dz_at_max_down']:.0%} of the "
+            "z-motions the tactile+vision policy executed in its successful grasps "
+            "were at the maximum -2 cm (the paper: almost 50%)"
+        )
+    if "move_down" in numbers:
+        facts.append(
+            f"the no_pose model predicts a gain from moving down for "
+            f"{numbers['move_down']['fraction_positive']:.0%} of held-out contact "
+            "states"
+        )
+    if facts:
+        out += ["; ".join(facts) + ".", ""]
+    for name, title in ANALYSES:
+        if (run / "analyses" / f"{name}.png").is_file():
+            out += [f"![{title}](analyses/{name}.png)", ""]
+    return out
+
+
+def _comparison(run: Path) -> list[str]:
+    """One sentence per object set comparing the policies' set averages."""
+    out = []
+    for set_dir in sorted(p for p in (run / "table2").glob("*") if p.is_dir()):
+        avg = {}
+        for name in POLICY_ORDER:
+            m = set_dir / name / "metrics.json"
+            if m.is_file():
+                avg[name] = json.loads(m.read_text())["overall"]["set_average"]
+        if len(avg) > 1:
+            ranked = sorted(avg.items(), key=lambda kv: -kv[1])
+            text = " > ".join(f"{n} {v:.0%}" for n, v in ranked)
+            out.append(f"- `{set_dir.name}`: {text}")
+    return ["## In short", "", "Set averages, best first:", "", *out, ""] if out else []
+
+
 def build_markdown(run: Path) -> str:
     run = Path(run)
     parts = [f"# regrasp report: `{run}`", ""]
+    parts += _demo_section(run)
+    parts += _comparison(run)
     data = run / "data"
     if data.is_dir():
         from regrasp.data.summary import format_summary, summarize
@@ -49,6 +181,7 @@ def build_markdown(run: Path) -> str:
         parts += ["## Dataset", "", "```", *summary, "```", ""]
         if (run / "dataset_grid.png").is_file():
             parts += ["![examples: front camera, both GelSight differences](dataset_grid.png)", ""]
+    parts += _models_section(run)
     table1 = run / "crossval" / "table1.md"
     if table1.is_file():
         parts += ["## Predicting grasp outcomes (Table 1)", "", table1.read_text(), ""]
@@ -57,6 +190,12 @@ def build_markdown(run: Path) -> str:
             rel = diagrams[0].relative_to(run)
             parts += [f"![reliability, tactile + vision, {rel.parent.name}]({rel})", ""]
     parts += _table2_sections(run)
+    parts += _min_force_section(run)
+    parts += _analyses_section(run)
+    if (run / "episode.gif").is_file():
+        parts += ["## A recorded episode", "",
+                  "![tactile_vision policy grasping green_tea_cup: front camera and both "
+                  "GelSights (change from contact-free, x3)](episode.gif)", ""]  # fmt: skip
     if len(parts) == 2:
         raise FileNotFoundError(f"{run}: nothing to report (no data/, crossval/ or table2/)")
     return "\n".join(parts)

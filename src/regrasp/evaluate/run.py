@@ -75,7 +75,7 @@ def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, 
     results = {policy.name: result}
     fileio.write_text(out / "table2.md", markdown(results, set_name))
     fileio.write_text(out / "table2.csv", to_csv(results))
-    fileio.write_text(out / "metrics.json", json.dumps(result, indent=2))
     fileio.write_text(out / "episodes.jsonl",
                       "".join(json.dumps(e.to_dict()) + "\n" for e in episodes))  # fmt: skip
+    fileio.write_text(out / "metrics.json", json.dumps(result, indent=2))  # written last
     return result

@@ -121,6 +121,14 @@ class ObjectSet:
     def __len__(self) -> int:
         return len(self.objects)
 
+    def subset(self, names: list[str] | tuple[str, ...]) -> ObjectSet:
+        """The named objects, in the given order (unknown names raise KeyError)."""
+        if not names:
+            raise ValueError(f"an object subset of {self.source} needs at least one name")
+        picked = tuple(self.get(n) for n in names)
+        digest = hashlib.sha256(f"{self.content_sha256}:{','.join(names)}".encode()).hexdigest()
+        return ObjectSet(f"{self.source}[{','.join(names)}]", picked, digest)
+
 
 def _part_bounds(part: PartSpec) -> tuple[np.ndarray, np.ndarray]:
     """Axis-aligned bounds (m) of a rotated primitive, from its local box corners."""

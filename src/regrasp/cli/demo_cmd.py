@@ -1,0 +1,29 @@
+"""`regrasp demo [--out DIR] [--scale small|paper]`: collect, train, calibrate, evaluate,
+analyse, record and report, in one run folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from regrasp.evaluate.demo import SCALES
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("demo", help="the whole pipeline end to end, with a report")
+    p.add_argument("--out", type=Path, default=Path("runs/demo"), help="run folder (runs/demo)")
+    p.add_argument(
+        "--scale",
+        default="small",
+        choices=list(SCALES),
+        help="small: ~15 min on 2 CPU cores; paper: the paper's sizes (a GPU)",
+    )
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from regrasp.evaluate.demo import run_demo
+
+    page = run_demo(args.out, args.scale, progress=not args.no_progress)
+    print(f"wrote {page} and {page.with_suffix('.md')}")
+    return 0

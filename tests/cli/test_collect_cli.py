@@ -51,3 +51,16 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
     assert main([*args, "--workers", "0"]) == 2
     assert "--workers must be at least 1" in capsys.readouterr().err
     assert not (tmp_path / "y").exists()
+
+
+def test_collect_policy_errors_write_nothing(tmp_path, capsys):
+    out = tmp_path / "onp"
+    args = ["collect", "--objects", TEST_OBJECTS, "--trials", "1", "--out", str(out),
+            "--no-progress"]  # fmt: skip
+    assert main([*args, "--policy", str(tmp_path / "none")]) == 2
+    assert "no such checkpoint" in capsys.readouterr().err
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    assert main([*args, "--policy", str(junk)]) == 2
+    assert "not a readable regrasp checkpoint" in capsys.readouterr().err
+    assert not out.exists()

@@ -42,3 +42,47 @@ def test_crossval_cli(small_dataset, tmp_path, capsys):
     assert {p.name for p in out.iterdir()} >= {"table1.md", "table1.csv", "crossval.json"}
     assert main([*args[:3], "1", *args[4:]]) == 2
     assert "--folds must be at least 2" in capsys.readouterr().err
+
+
+def test_train_on_two_folders(small_dataset, tmp_path, capsys):
+    import shutil
+
+    second = tmp_path / "round2"
+    shutil.copytree(small_dataset, second)
+    out = tmp_path / "m2"
+    assert (
+        main(
+            [
+                "train",
+                str(small_dataset),
+                str(second),
+                "--variant",
+                "tactile",
+                "--preset",
+                "tiny",
+                "--iterations",
+                "2",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    m = json.loads((out / "metrics.json").read_text())
+    one = 18  # the fixture's 6 trials x 3 examples
+    assert m["n_train"] + m["n_calib"] + m["n_val"] == 2 * one
+    config = json.loads((out / "config.json").read_text())
+    assert config["data"] == [str(small_dataset), str(second)]
+    capsys.readouterr()
+    twice = ["train", str(small_dataset), str(small_dataset), "--out", str(tmp_path / "x")]
+    assert main(twice) == 2
+    assert "given twice" in capsys.readouterr().err
+
+
+def test_analyze_and_demo_bad_input(tmp_path, capsys):
+    assert main(["analyze", "--out", str(tmp_path / "a")]) == 2
+    assert "nothing to analyse" in capsys.readouterr().err
+    assert main(["analyze", "--model", str(tmp_path / "none"), "--out", str(tmp_path / "a")]) == 2
+    assert "no training config" in capsys.readouterr().err
+    assert not (tmp_path / "a" / "analyses.json").exists()

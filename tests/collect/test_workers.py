@@ -110,3 +110,62 @@ def test_ray_backend_collects_the_same_trials(tmp_path, test_objects):
     local = tmp_path / "local"
     collect(test_objects, 4, local, CFG, progress=False)
     assert_same(load_all(out), load_all(local))
+
+
+@pytest.fixture(scope="module")
+def policy_checkpoint(small_dataset, tmp_path_factory):
+    from dataclasses import replace
+
+    from regrasp.train.loop import TRAIN_PRESETS, train
+
+    out = tmp_path_factory.mktemp("policy") / "tv"
+    train(small_dataset, out, "tactile_vision", "tiny", replace(TRAIN_PRESETS["tiny"],
+          iterations=4), progress=False)  # fmt: skip
+    return out
+
+
+def _on_policy(checkpoint: Path, exploration: float) -> CollectConfig:
+    from dataclasses import replace
+
+    from regrasp.collect.protocol import OnPolicyConfig
+    from regrasp.collect.workers import checkpoint_sha256
+
+    return replace(CFG, on_policy=OnPolicyConfig(str(checkpoint), checkpoint_sha256(checkpoint),
+                                                 exploration=exploration))  # fmt: skip
+
+
+def test_on_policy_collection(tmp_path, test_objects, policy_checkpoint):
+    random_data = tmp_path / "random"
+    collect(test_objects, 3, random_data, CFG, progress=False)
+    # exploration 1: every regrasp is the random one, so the data equal the random dataset's
+    explore = tmp_path / "explore"
+    collect(test_objects, 3, explore, _on_policy(policy_checkpoint, 1.0), progress=False)
+    assert_same(load_all(random_data), load_all(explore))
+    # exploration 0: the model chooses; same format, other actions, within the ranges
+    chosen = tmp_path / "chosen"
+    collect(test_objects, 3, chosen, _on_policy(policy_checkpoint, 0.0), progress=False)
+    a, c = load_all(random_data), load_all(chosen)
+    assert a.keys() == c.keys()
+    for t in range(3):
+        np.testing.assert_array_equal(a[t, "grasp"]["rgb"], c[t, "grasp"]["rgb"])  # same start
+        assert not np.array_equal(a[t, "grasp"]["action"], c[t, "grasp"]["action"])
+        act = c[t, "grasp"]["action"]
+        assert np.all(np.abs(act[:3]) <= 0.02 + 1e-6) and abs(act[3]) <= np.radians(17) + 1e-6
+        assert 4.0 - 1e-4 <= c[t, "grasp"]["force_after"] <= 25.0 + 1e-4
+
+
+def test_on_policy_refuses_a_changed_checkpoint(tmp_path, test_objects, policy_checkpoint):
+    import shutil
+
+    from regrasp.collect.workers import checkpoint_sha256
+
+    ckpt = tmp_path / "model"
+    shutil.copytree(policy_checkpoint, ckpt)
+    cfg = _on_policy(ckpt, 0.5)
+    collect(test_objects, 1, tmp_path / "d", cfg, progress=False)
+    with open(ckpt / "checkpoint.pt", "ab") as f:
+        f.write(b"retrained")
+    assert checkpoint_sha256(ckpt) != cfg.on_policy.checkpoint_sha256
+    with pytest.raises(DatasetError, match="changed since this collection started"):
+        collect(test_objects, 2, tmp_path / "d", cfg, progress=False)
+    assert len(list_shards(tmp_path / "d")) == 1

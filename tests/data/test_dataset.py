@@ -75,3 +75,20 @@ def test_a_forked_worker_reopens_files(small_dataset):
     for f in parent_handles.values():
         f.close()
     ds.close()
+
+
+def test_several_folders_read_as_one(small_dataset, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(small_dataset, copy)
+    one, both = GraspDataset(small_dataset), GraspDataset([small_dataset, copy])
+    assert len(both) == 2 * len(one)
+    keys = both.trial_keys()
+    # the same trial ids in two folders are two trials
+    assert len(np.unique(keys)) == 2 * len(np.unique(one.trial_keys()))
+    np.testing.assert_array_equal(one.trial_keys(), one.vectors("trial_id"))
+    with pytest.raises(DatasetError, match="given twice"):
+        GraspDataset([small_dataset, small_dataset])
+    with pytest.raises(DatasetError, match="no such dataset folder"):
+        GraspDataset([small_dataset, tmp_path / "none"])

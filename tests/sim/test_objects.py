@@ -188,3 +188,13 @@ def test_compound_bounds_follow_rotated_parts():
     lo, hi = obj.bounds_m()
     np.testing.assert_allclose(lo, [-0.04, -0.01, -0.01], atol=1e-6)
     np.testing.assert_allclose(hi, [0.04, 0.01, 0.03], atol=1e-6)
+
+
+def test_subset_keeps_the_order_and_names_the_source(test_objects):
+    sub = test_objects.subset(["ball", "cup"])
+    assert sub.names() == ["ball", "cup"] and "[ball,cup]" in sub.source
+    assert sub.content_sha256 != test_objects.content_sha256
+    with pytest.raises(KeyError, match="no object named 'teapot'"):
+        test_objects.subset(["teapot"])
+    with pytest.raises(ValueError, match="at least one"):
+        test_objects.subset([])

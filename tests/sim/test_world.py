@@ -195,3 +195,19 @@ def test_reset_places_the_object_upright_and_can_place_the_gripper(world):
     np.testing.assert_allclose(world.pose(), [0.05, 0.02, 0.1, 0.7], atol=2e-3)
     with pytest.raises(ValueError, match="outside the workspace"):
         world.reset("tall_box", (0.5, 0.0, 0.0))
+
+
+def test_frame_hook_fires_on_simulated_time_and_changes_nothing(world):
+    _, held_a, phys_a = _episode(world, 5)
+    times = []
+    world.frame_interval_s = 0.25
+    world.frame_hook = lambda w: times.append(w.time_s)
+    try:
+        _, held_b, phys_b = _episode(world, 5)
+    finally:
+        world.frame_hook = None
+    assert held_a == held_b
+    np.testing.assert_array_equal(phys_a, phys_b)  # recording does not touch the physics
+    steps = np.diff(times)
+    assert len(times) > 10 and np.allclose(steps, 0.25, atol=world.model.opt.timestep * 1.01)
+    assert times[-1] >= world.time_s - 0.25

@@ -127,3 +127,26 @@ def test_crossval_writes_table1_with_the_papers_numbers(small_dataset, tmp_path)
             (tmp_path / "cv" / "vision" / f"fold{fold}" / "config.json").read_text()
         )
         assert cfg_json["folds"] == 2 and cfg_json["fold"] == fold
+
+
+def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
+    from regrasp.train.loop import CachedExamples, _maybe_cached, example_mib
+
+    cfg = replace(CFG, iterations=4, num_workers=2)
+    train(small_dataset, tmp_path / "stream", "tactile", "tiny", cfg, progress=False)
+    cached = replace(cfg, cache_mib=1024)
+    train(small_dataset, tmp_path / "cached", "tactile", "tiny", cached, progress=False)
+    a = load_checkpoint(tmp_path / "stream")["model"]
+    b = load_checkpoint(tmp_path / "cached")["model"]
+    for k in a:
+        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
+    from regrasp.data.dataset import GraspDataset
+
+    ds = GraspDataset(small_dataset)
+    mib = example_mib(ds)
+    assert 18 * 0.2 < mib < 18 * 0.4  # ~280 KiB per decoded example
+    data, workers = _maybe_cached(ds, replace(cfg, cache_mib=int(mib) + 1))
+    assert isinstance(data, CachedExamples) and workers == 0
+    assert data[3] is data[3]  # decoded once
+    data, workers = _maybe_cached(ds, replace(cfg, cache_mib=int(mib) - 1))  # too big: stream
+    assert data is ds and workers == 2

@@ -31,6 +31,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    p.add_argument(
+        "--cache-mib",
+        type=int,
+        default=None,
+        help="keep decoded examples in memory up to this size (0: never; default: the preset's)",
+    )
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(run=run)
 
@@ -38,7 +44,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from regrasp.train.loop import train, train_config
 
-    cfg = train_config(args.preset, args.iterations, args.seed, args.workers)
+    cfg = train_config(args.preset, args.iterations, args.seed, args.workers, args.cache_mib)
     if (args.folds is None) != (args.fold is None):
         raise ValueError("--folds and --fold go together")
     m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,

@@ -225,10 +225,12 @@ def move_down(model_dir, out_png: Path, k: int = 3,
     """Held-out states with the most and least predicted gain of moving down the full range
     against not moving (force unchanged), for a model without the pose input."""
     plt = _pyplot()
-    model, scorer, states = held_out_states(model_dir)
-    if model.cfg.use_pose:
+    from regrasp.train.checkpoint import load_checkpoint
+
+    if load_checkpoint(model_dir)["model_config"]["use_pose"]:
         raise ValueError(f"{model_dir}: the move-down analysis needs a no_pose model (one "
                          "that cannot read the height above the table)")  # fmt: skip
+    _, scorer, states = held_out_states(model_dir)
     m = ranges.max_translation_m
     gain = np.array([np.diff(_sweep(scorer, s, height_candidates(np.array([0.0, -m]),
                                                                  float(s["force_before"]))))[0]
@@ -273,6 +275,15 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
                  policy: str = "tactile_vision") -> dict:  # fmt: skip
     """The figures whose inputs are given, into ``out``; returns (and writes) their numbers."""
     out = Path(out)
+    if model_dir is None and no_pose_dir is None and not episode_files:
+        raise ValueError("nothing to analyse: give a model, a no_pose model or episodes")
+    for d in (model_dir, no_pose_dir):  # check every input before anything is written
+        if d is not None and not (Path(d) / "config.json").is_file():
+            raise FileNotFoundError(f"{Path(d) / 'config.json'}: no training config (a "
+                                    "`regrasp train` folder?)")  # fmt: skip
+    for f in episode_files or []:
+        if not Path(f).is_file():
+            raise FileNotFoundError(f"{f}: no episodes (written by `regrasp evaluate`)")
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}
     if model_dir is not None:
@@ -284,8 +295,6 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
         )
     if no_pose_dir is not None:
         results["move_down"] = move_down(no_pose_dir, out / "move_down.png")
-    if not results:
-        raise ValueError("nothing to analyse: give a model, a no_pose model or episodes")
     from regrasp import fileio
 
     fileio.write_text(out / "analyses.json", json.dumps(results, indent=2))

@@ -31,6 +31,7 @@ class DemoScale:
     train_trials: int  # self-supervised trials on the train objects (paper: 6,450)
     preset: str  # model preset
     iterations: int | None  # training iterations (None: the preset's)
+    no_pose_iterations: int | None  # the no_pose model serves one analysis figure only
     folds: int  # models are validated on fold 0 of this many object folds (unseen objects)
     easy_objects: tuple[str, ...] | None
     hard_objects: tuple[str, ...] | None
@@ -46,7 +47,8 @@ class DemoScale:
 
 SCALES: dict[str, DemoScale] = {
     # About 15 minutes on 2 CPU cores (README: measured per stage).
-    "small": DemoScale(name="small", train_trials=600, preset="cpu", iterations=1000, folds=5,
+    "small": DemoScale(name="small", train_trials=600, preset="cpu", iterations=1000,
+                       no_pose_iterations=600, folds=5,
                        easy_objects=("green_tea_cup", "snack_box", "sponge", "tennis_tin"),
                        hard_objects=("hammer", "marker", "plush_toy", "top_heavy_can"),
                        eval_trials=5, min_force_trials=20, on_policy_trials=0),
@@ -54,8 +56,8 @@ SCALES: dict[str, DemoScale] = {
     # all 11 + 11 test objects, 100 minimum-force grasps, ~8,500 on-policy trials (25,404
     # examples in the paper) and retraining before the hard objects.
     "paper": DemoScale(name="paper", train_trials=6450, preset="paper", iterations=None,
-                       folds=5, easy_objects=None, hard_objects=None, eval_trials=10,
-                       min_force_trials=100, on_policy_trials=8468),
+                       no_pose_iterations=None, folds=5, easy_objects=None, hard_objects=None,
+                       eval_trials=10, min_force_trials=100, on_policy_trials=8468),
 }  # fmt: skip
 
 LEARNED = ("tactile_vision", "vision")
@@ -145,9 +147,10 @@ def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
         lambda: render_grid(data, out / "dataset_grid.png", 8, s.seed),
     )
 
-    tcfg = train_config(s.preset, s.iterations, s.seed)
-
     def train_stage(datasets: list[Path], folder: Path, variant: str) -> Callable[[], None]:
+        iterations = s.no_pose_iterations if variant == "no_pose" else s.iterations
+        tcfg = train_config(s.preset, iterations, s.seed)
+
         def run() -> None:
             train(datasets, folder, variant, s.preset, tcfg, s.folds, 0,
                   resume=(folder / "checkpoint.pt").exists(), progress=progress)  # fmt: skip

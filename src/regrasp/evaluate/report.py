@@ -59,6 +59,8 @@ def _demo_section(run: Path) -> list[str]:
         total += st["seconds"]
     rows.append(f"| **all stages** | **{total / 60:.1f} min** |")
     iterations = scale["iterations"] or "the preset's"
+    if scale.get("no_pose_iterations") not in (None, scale["iterations"]):
+        iterations = f"{iterations} (no_pose: {scale['no_pose_iterations']})"
     sizes = (f"{scale['train_trials']} self-supervised trials on the `train` objects; "
              f"`{scale['preset']}` model preset, "
              f"{iterations} iterations, validated on held-out "

@@ -59,6 +59,9 @@ class TrainConfig:
     weight_decay: float = 0.0
     seed: int = 0
     num_workers: int = 2
+    # Keep the decoded training examples in memory when they fit in this many MiB (0: never);
+    # then one process decodes each example once instead of DataLoader workers every epoch.
+    cache_mib: int = 0
     calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
     val_fraction: float = 0.1  # of all trials, when no fold is given
     eval_every: int = 500
@@ -69,7 +72,7 @@ class TrainConfig:
 
 TRAIN_PRESETS = {
     "paper": TrainConfig(),
-    "cpu": TrainConfig(lr=1e-3, iterations=3000),
+    "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=4096),
     "tiny": TrainConfig(
         lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20
     ),  # fmt: skip
@@ -135,6 +138,37 @@ class IterationBatches(torch.utils.data.Sampler):
                     cache = {e: self._epoch(e)}
                 batch.append(int(cache[e][p % self.n]))
             yield batch
+
+
+class CachedExamples(torch.utils.data.Dataset):
+    """A dataset's items, decoded once and then served from memory (in this process)."""
+
+    def __init__(self, ds: torch.utils.data.Dataset):
+        self.ds = ds
+        self.items: dict[int, dict[str, Any]] = {}
+
+    def __len__(self) -> int:
+        return len(self.ds)
+
+    def __getitem__(self, i: int) -> dict[str, Any]:
+        if i not in self.items:
+            self.items[i] = self.ds[i]
+        return self.items[i]
+
+
+def example_mib(ds: torch.utils.data.Dataset) -> float:
+    """Decoded size of all of ``ds`` in MiB, from its first item."""
+    item = ds[0]
+    per = sum(v.numel() * v.element_size() for v in item.values() if torch.is_tensor(v))
+    return per * len(ds) / 2**20
+
+
+def _maybe_cached(ds, cfg: TrainConfig):
+    """(dataset, DataLoader workers): cached in memory with no workers when it fits (per
+    process: each DDP rank caches the examples it trains on)."""
+    if cfg.cache_mib > 0 and example_mib(ds) <= cfg.cache_mib:
+        return CachedExamples(ds), 0
+    return ds, cfg.num_workers
 
 
 def _loader(ds: GraspDataset, sampler=None, batch_size: int = 64, workers: int = 0):
@@ -309,7 +343,8 @@ def _run(net, sampler, train_ds, val_ds, opt, sched, cfg, start, end, device, ra
     bar = tqdm(total=len(sampler), disable=not progress or rank != 0, desc="train", unit="it")
     net.train()
     try:
-        loader = _loader(train_ds, sampler, workers=cfg.num_workers)
+        data, workers = _maybe_cached(train_ds, cfg)
+        loader = _loader(data, sampler, workers=workers)
         for it, batch in zip(range(start, end), loader, strict=True):
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + it)
             batch = {k: (v.to(device) if torch.is_tensor(v) else v) for k, v in batch.items()}
@@ -363,9 +398,15 @@ def _finish(model, calib_ds, val_ds, cfg, out, meta) -> dict[str, Any]:
 
 
 def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
-                 workers: int | None = None) -> TrainConfig:  # fmt: skip
+                 workers: int | None = None,
+                 cache_mib: int | None = None) -> TrainConfig:  # fmt: skip
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
     cfg = TRAIN_PRESETS[preset]
-    changes = {"iterations": iterations, "seed": seed, "num_workers": workers}
+    changes = {
+        "iterations": iterations,
+        "seed": seed,
+        "num_workers": workers,
+        "cache_mib": cache_mib,
+    }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -1,0 +1,75 @@
+"""`regrasp demo` end to end at a toy scale: every stage's output, the report, and a re-run
+that keeps what is done."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from regrasp.evaluate.demo import SCALES, DemoScale, run_demo
+
+TOY = DemoScale(name="toy", train_trials=30, preset="tiny", iterations=30, no_pose_iterations=20,
+                folds=5,
+                easy_objects=("green_tea_cup",), hard_objects=("marker",), eval_trials=1,
+                min_force_trials=1, on_policy_trials=0, workers=2)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "run"
+    logs: list[str] = []
+    page = run_demo(out, TOY, progress=False, log=logs.append)
+    return out, page, logs
+
+
+def test_every_stage_writes_its_output(demo_run):
+    out, page, logs = demo_run
+    assert page == out / "report.html"
+    for path in ("data/COMPLETE", "dataset_grid.png", "episode.gif",
+                 "min_force/min_force.md", "min_force/min_force_hist.png",
+                 "analyses/force_sweep.png", "analyses/height_sweep.png",
+                 "analyses/action_histograms.png", "analyses/move_down.png"):  # fmt: skip
+        assert (out / path).is_file(), path
+    for variant in ("tactile_vision", "vision", "no_pose"):
+        m = json.loads((out / "models" / variant / "metrics.json").read_text())
+        assert m["fold"] == 0 and m["folds"] == 5  # validated on objects it never saw
+    for set_name in ("easy", "hard"):
+        for policy in ("tactile_vision", "vision", "cylinder"):
+            m = json.loads((out / "table2" / set_name / policy / "metrics.json").read_text())
+            assert m["overall"]["trials"] == 1
+    stages = json.loads((out / "demo.json").read_text())["stages"]
+    assert "train no_pose" in stages and all(s["seconds"] >= 0 for s in stages.values())
+    moves = json.loads((out / "analyses" / "analyses.json").read_text())["move_down"]
+    gains = [e["gain"] for e in moves["examples"]]
+    most = [g for g, e in zip(gains, moves["examples"], strict=True) if e["which"] == "most"]
+    least = [g for g, e in zip(gains, moves["examples"], strict=True) if e["which"] == "least"]
+    assert min(most) >= max(least)
+
+
+def test_report_shows_tables_figures_and_the_episode(demo_run):
+    out, page, _ = demo_run
+    md = (out / "report.md").read_text()
+    for heading in ("Demo at scale **toy**", "## In short", "## Dataset",
+                    "## Trained models (first round)", "Grasping the `easy` objects",
+                    "Grasping the `hard` objects", "## Minimum-force grasps",
+                    "## What the model learned", "## A recorded episode"):  # fmt: skip
+        assert heading in md, heading
+    html = page.read_text()
+    for src in ("episode.gif", "analyses/move_down.png", "models/tactile_vision/reliability.png"):
+        assert f'src="{src}"' in html and (out / src).is_file()
+
+
+def test_rerun_keeps_finished_stages_and_refuses_another_scale(demo_run):
+    out, _, _ = demo_run
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")}
+    logs: list[str] = []
+    run_demo(out, TOY, progress=False, log=logs.append)
+    assert all("kept" in line for line in logs)
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")} == before
+    with pytest.raises(FileExistsError, match="another --out"):
+        run_demo(out, replace(TOY, eval_trials=2), progress=False, log=logs.append)
+    with pytest.raises(ValueError, match="--scale must be one of"):
+        run_demo(out, "huge")
+    assert set(SCALES) == {"small", "paper"}

@@ -43,3 +43,9 @@ def test_markdown_to_html_escapes_and_renders():
     assert "<h1>T &lt;x&gt;</h1>" in page and "<code>code</code>" in page
     assert "<strong>b</strong>" in page
     assert '<img src="a.png"' in page and "&lt;raw&gt;" in page
+
+
+def test_markdown_lists_become_html_lists():
+    page = markdown_to_html("intro\n\n- `easy`: a 95% > b 75%\n- second <i>\n\nafter\n", "t")
+    assert "<ul><li><code>easy</code>: a 95% &gt; b 75%</li><li>second &lt;i&gt;</li></ul>" in page
+    assert "<p>after</p>" in page and "<p>- " not in page

@@ -238,16 +238,20 @@ def move_down(model_dir, out_png: Path, k: int = 3,
     order = np.argsort(gain)
     k = min(k, len(states) // 2) or 1
     picks = [(int(i), "most") for i in order[::-1][:k]] + [(int(i), "least") for i in order[:k]]
-    fig, axes = plt.subplots(len(picks), 3, figsize=(7.5, 2.3 * len(picks)),
-                             layout="constrained", squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(k, 6, figsize=(13, 2.4 * k + 0.6), layout="constrained",
+                             squeeze=False)  # fmt: skip
     rows = []
-    for row, (i, which) in zip(axes, picks, strict=True):
+    for n, (i, which) in enumerate(picks):
         s = states[i]
         z_cm = float(s["pose"][2]) * 100
-        _state_images(row, s, f"{which}: {gain[i]:+.2f}\n{s['object_name']}\nz {z_cm:.1f} cm")
+        column = 0 if which == "most" else 3
+        cells = axes[n % k, column : column + 3]
+        _state_images(cells, s, f"{which} gain: {gain[i]:+.2f}\n{s['object_name']}, "
+                                f"z {z_cm:.1f} cm")  # fmt: skip
         rows.append({"object": s["object_name"], "gain": float(gain[i]), "z_m": z_cm / 100,
                      "trial_id": int(s["trial_id"]), "which": which})  # fmt: skip
-    fig.suptitle("Predicted gain of moving down 2 cm (no_pose model, held-out examples)",
+    fig.suptitle("Predicted gain in success of moving down 2 cm instead of staying (no_pose "
+                 "model, held-out examples): the most (left) and the least (right)",
                  fontsize=10)  # fmt: skip
     _save(fig, out_png)
     return {"states": len(states), "median_gain": float(np.median(gain)),

@@ -210,7 +210,8 @@ def _inline(text: str) -> str:
 
 
 def markdown_to_html(md: str, title: str) -> str:
-    """The subset this report uses: headings, paragraphs, pipe tables, code blocks, images."""
+    """The subset this report uses: headings, paragraphs, lists, pipe tables, code blocks,
+    images."""
     body, lines, i = [], md.splitlines(), 0
     while i < len(lines):
         line = lines[i]
@@ -235,6 +236,12 @@ def markdown_to_html(md: str, title: str) -> str:
             rest = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
                            for r in rows[1:])  # fmt: skip
             body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rest}</tbody></table>")
+        elif line.startswith("- "):
+            items = []
+            while i < len(lines) and lines[i].startswith("- "):
+                items.append(f"<li>{_inline(lines[i][2:])}</li>")
+                i += 1
+            body.append(f"<ul>{''.join(items)}</ul>")
         elif m := re.match(r"!\[(.*)\]\((.*)\)", line):
             body.append(f'<figure><img src="{html.escape(m[2])}" alt="{html.escape(m[1])}">'
                         f"<figcaption>{html.escape(m[1])}</figcaption></figure>")  # fmt: skip

@@ -49,3 +49,16 @@ def test_markdown_lists_become_html_lists():
     page = markdown_to_html("intro\n\n- `easy`: a 95% > b 75%\n- second <i>\n\nafter\n", "t")
     assert "<ul><li><code>easy</code>: a 95% &gt; b 75%</li><li>second &lt;i&gt;</li></ul>" in page
     assert "<p>after</p>" in page and "<p>- " not in page
+
+
+def test_on_policy_round_is_labelled_with_the_papers_hard_numbers(tmp_path):
+    run = tmp_path / "run"
+    for set_dir in ("hard_round1", "hard_round2"):
+        d = run / "table2" / set_dir / "tactile_vision"
+        d.mkdir(parents=True)
+        agg = aggregate([Episode("mug", True, 0, 10.0, False)])
+        (d / "metrics.json").write_text(json.dumps(agg))
+    text = write_report(run)[0].read_text()
+    assert "Grasping the `hard` objects (Table 2, models of the first round)" in text
+    assert "(Table 2, models retrained with the on-policy data)" in text
+    assert text.count("73.6%") == 2  # the paper's hard-set figure beside both rounds

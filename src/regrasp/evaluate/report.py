@@ -32,9 +32,10 @@ def _table2_sections(run: Path) -> list[str]:
         for name in sorted(found, key=lambda n: (POLICY_ORDER + (n,)).index(n)):
             results[name] = json.loads((found[name] / "metrics.json").read_text())
         if results:
-            title = SET_TITLES.get(set_dir.name, set_dir.name)
-            out += [f"## Grasping the `{title}` objects (Table 2)", "",
-                    table2_markdown(results, set_dir.name),
+            base = set_dir.name.split("_round")[0]
+            note = f", {SET_NOTES[set_dir.name]}" if set_dir.name in SET_NOTES else ""
+            out += [f"## Grasping the `{base}` objects (Table 2{note})", "",
+                    table2_markdown(results, set_dir.name, base),
                     "Per object: success rate (successes/trials). Average: the mean of the "
                     "per-object rates, with the Wilson 95% interval of all trials pooled. "
                     "Regrasps: closes after the first. Force: mean over successful grasps. "
@@ -42,8 +43,8 @@ def _table2_sections(run: Path) -> list[str]:
     return out
 
 
-SET_TITLES = {"hard_round1": "hard (models of the first round)",
-              "hard": "hard"}  # fmt: skip
+SET_NOTES = {"hard_round1": "models of the first round",
+             "hard_round2": "models retrained with the on-policy data"}  # fmt: skip
 
 
 def _demo_section(run: Path) -> list[str]:

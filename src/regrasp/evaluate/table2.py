@@ -51,9 +51,10 @@ def aggregate(episodes: list[Episode]) -> dict:
     return {"per_object": per_object, "overall": overall}
 
 
-def markdown(results: dict[str, dict], set_name: str) -> str:
+def markdown(results: dict[str, dict], set_name: str, paper_set: str | None = None) -> str:
     """``results``: policy name -> aggregate(). Objects as rows, one column per policy (the
-    paper's table transposed, so that it fits a page), then the set's summary rows."""
+    paper's table transposed, so that it fits a page), then the set's summary rows and the
+    paper's averages for ``paper_set`` (default: ``set_name``)."""
     policies = list(results)
     objects = sorted({o for r in results.values() for o in r["per_object"]})
     header = "| Object | " + " | ".join(policies) + " |"
@@ -68,7 +69,7 @@ def markdown(results: dict[str, dict], set_name: str) -> str:
             )
         lines.append(f"| {o} | " + " | ".join(cells) + " |")
     ov = {p: results[p]["overall"] for p in policies}
-    paper = PAPER_TABLE2.get(set_name, {})
+    paper = PAPER_TABLE2.get(paper_set or set_name, {})
     summary = [
         ("**Average** (Wilson 95%)", lambda o: f"**{o['set_average']:.1%}** "
                                                f"[{o['wilson_low']:.0%}, {o['wilson_high']:.0%}]"),

@@ -76,6 +76,8 @@ def test_action_histograms_count_successful_regrasps(tmp_path):
     assert s["episodes"] == 3 and s["successful"] == 2 and s["actions"] == 3
     assert s["fraction_dz_at_max_down"] == pytest.approx(2 / 3)
     assert s["mean_force_n"] == pytest.approx(12.0) and out.stat().st_size > 1000
+    assert s["mean_dy_cm"] == pytest.approx(1.0)  # units in the names
+    assert s["mean_dyaw_deg"] == pytest.approx(np.degrees(0.1))
     with pytest.raises(FileNotFoundError, match="no episodes"):
         action_histograms([tmp_path / "none.jsonl"], out, "x")
 

@@ -190,23 +190,24 @@ def action_histograms(episode_files: list[Path], out_png: Path, policy: str,
     episodes = read_episodes(episode_files)
     actions = [a for e in episodes if e["success"] for a in e["actions"]]
     m_cm = ranges.max_translation_m * 100
-    panels = [("dx_m", "x motion (cm)", 100, (-m_cm, m_cm)),
-              ("dy_m", "y motion (cm)", 100, (-m_cm, m_cm)),
-              ("dz_m", "z motion (cm)", 100, (-m_cm, m_cm)),
+    # (episode key, axis label, scale to the shown unit, shown range, summary key)
+    panels = [("dx_m", "x motion (cm)", 100, (-m_cm, m_cm), "mean_dx_cm"),
+              ("dy_m", "y motion (cm)", 100, (-m_cm, m_cm), "mean_dy_cm"),
+              ("dz_m", "z motion (cm)", 100, (-m_cm, m_cm), "mean_dz_cm"),
               ("dyaw_rad", "rotation (deg)", 180 / math.pi,
-               (-ranges.max_rotation_deg, ranges.max_rotation_deg)),
-              ("force_n", "force (N)", 1, ranges.force_range_n)]  # fmt: skip
+               (-ranges.max_rotation_deg, ranges.max_rotation_deg), "mean_dyaw_deg"),
+              ("force_n", "force (N)", 1, ranges.force_range_n, "mean_force_n")]  # fmt: skip
     fig, axes = plt.subplots(1, len(panels), figsize=(13, 2.8), layout="constrained")
     summary: dict[str, Any] = {"policy": policy, "episodes": len(episodes),
                                "successful": sum(e["success"] for e in episodes),
                                "actions": len(actions)}  # fmt: skip
-    for ax, (key, label, scale, lim) in zip(axes, panels, strict=True):
+    for ax, (key, label, scale, lim, name) in zip(axes, panels, strict=True):
         values = np.array([a[key] for a in actions], dtype=float) * scale
         if len(values):
             ax.hist(
                 values, bins=np.linspace(*lim, 15), weights=np.full(len(values), 1 / len(values))
             )
-            summary[f"mean_{key}"] = float(values.mean())
+            summary[name] = float(values.mean())
         ax.set_xlabel(label)
         ax.set_xlim(*lim)
     axes[0].set_ylabel("fraction of regrasps")

@@ -37,3 +37,16 @@ def small_dataset(tmp_path_factory, test_objects):
     cfg = CollectConfig(objects=str(TEST_OBJECTS), seed=7, shard_trials=3)
     collect(test_objects, 6, out, cfg, progress=False)
     return out
+
+
+@pytest.fixture(scope="session")
+def tiny_model(small_dataset, tmp_path_factory):
+    """A tactile_vision model of the tiny preset, trained for 4 iterations on small_dataset."""
+    from dataclasses import replace
+
+    from regrasp.train.loop import TRAIN_PRESETS, train
+
+    out = tmp_path_factory.mktemp("tiny_model") / "tactile_vision"
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=4)
+    train(small_dataset, out, "tactile_vision", "tiny", cfg, progress=False)
+    return out

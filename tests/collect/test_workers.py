@@ -112,18 +112,6 @@ def test_ray_backend_collects_the_same_trials(tmp_path, test_objects):
     assert_same(load_all(out), load_all(local))
 
 
-@pytest.fixture(scope="module")
-def policy_checkpoint(small_dataset, tmp_path_factory):
-    from dataclasses import replace
-
-    from regrasp.train.loop import TRAIN_PRESETS, train
-
-    out = tmp_path_factory.mktemp("policy") / "tv"
-    train(small_dataset, out, "tactile_vision", "tiny", replace(TRAIN_PRESETS["tiny"],
-          iterations=4), progress=False)  # fmt: skip
-    return out
-
-
 def _on_policy(checkpoint: Path, exploration: float) -> CollectConfig:
     from dataclasses import replace
 
@@ -134,16 +122,16 @@ def _on_policy(checkpoint: Path, exploration: float) -> CollectConfig:
                                                  exploration=exploration))  # fmt: skip
 
 
-def test_on_policy_collection(tmp_path, test_objects, policy_checkpoint):
+def test_on_policy_collection(tmp_path, test_objects, tiny_model):
     random_data = tmp_path / "random"
     collect(test_objects, 3, random_data, CFG, progress=False)
     # exploration 1: every regrasp is the random one, so the data equal the random dataset's
     explore = tmp_path / "explore"
-    collect(test_objects, 3, explore, _on_policy(policy_checkpoint, 1.0), progress=False)
+    collect(test_objects, 3, explore, _on_policy(tiny_model, 1.0), progress=False)
     assert_same(load_all(random_data), load_all(explore))
     # exploration 0: the model chooses; same format, other actions, within the ranges
     chosen = tmp_path / "chosen"
-    collect(test_objects, 3, chosen, _on_policy(policy_checkpoint, 0.0), progress=False)
+    collect(test_objects, 3, chosen, _on_policy(tiny_model, 0.0), progress=False)
     a, c = load_all(random_data), load_all(chosen)
     assert a.keys() == c.keys()
     for t in range(3):
@@ -154,13 +142,13 @@ def test_on_policy_collection(tmp_path, test_objects, policy_checkpoint):
         assert 4.0 - 1e-4 <= c[t, "grasp"]["force_after"] <= 25.0 + 1e-4
 
 
-def test_on_policy_refuses_a_changed_checkpoint(tmp_path, test_objects, policy_checkpoint):
+def test_on_policy_refuses_a_changed_checkpoint(tmp_path, test_objects, tiny_model):
     import shutil
 
     from regrasp.collect.workers import checkpoint_sha256
 
     ckpt = tmp_path / "model"
-    shutil.copytree(policy_checkpoint, ckpt)
+    shutil.copytree(tiny_model, ckpt)
     cfg = _on_policy(ckpt, 0.5)
     collect(test_objects, 1, tmp_path / "d", cfg, progress=False)
     with open(ckpt / "checkpoint.pt", "ab") as f:

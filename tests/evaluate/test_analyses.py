@@ -4,7 +4,6 @@ the executed regrasps of successful grasps, the move-down figure needs a no_pose
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -21,16 +20,6 @@ from regrasp.evaluate.analyses import (
 from regrasp.plan.scoring import FastScorer, naive_probabilities
 
 TEST_OBJECTS = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
-
-
-@pytest.fixture(scope="module")
-def tiny_model(small_dataset, tmp_path_factory):
-    from regrasp.train.loop import TRAIN_PRESETS, train
-
-    out = tmp_path_factory.mktemp("an") / "tv"
-    train(small_dataset, out, "tactile_vision", "tiny", replace(TRAIN_PRESETS["tiny"],
-          iterations=4), progress=False)  # fmt: skip
-    return out
 
 
 def test_sweeps_change_only_their_axis_relative_to_the_state(tiny_model, small_dataset):

@@ -42,6 +42,14 @@ def test_learned_policy_lifts_only_above_the_threshold(world):
     assert not action.lift and 0.0 <= action.predicted_success <= 1.0
 
 
+def test_touch_first_lifts_only_after_a_contact_was_seen(world):
+    small = RandomSearch(n_random=50, n_force_sweep=10)
+    policy = LearnedPolicy(_model(), small, threshold=0.0, touch_first=True)
+    ep = run_episode(world, policy, "cup", np.random.default_rng(1), max_regrasps=5)
+    assert ep.regrasps == 1 and not ep.forced_lift  # closed once without lifting, then lifted
+    assert [a["lift"] for a in ep.actions] == [False, True]
+
+
 @pytest.mark.parametrize("p_stable, regrasps", [(1.0, 0), (0.0, 3)])
 def test_random_baseline_regrasps_until_the_classifier_agrees(world, p_stable, regrasps):
     calls = []

@@ -18,6 +18,11 @@ def add_parser(sub) -> None:
                                                                   "tradeoff"])  # fmt: skip
     p.add_argument("--search", default="random", choices=["random", "cem"])
     p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
+    p.add_argument(
+        "--touch-first",
+        action="store_true",
+        help="learned: never lift on the close from open fingers (not the paper's)",
+    )
     p.add_argument("--trials", type=int, default=10, help="per object (10)")
     p.add_argument("--max-regrasps", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
@@ -32,7 +37,7 @@ def run(args) -> int:
 
     objects = load_object_set(args.objects)
     policy = build_policy(args.policy, args.checkpoint, args.objective, args.search,
-                          args.threshold)  # fmt: skip
+                          args.threshold, args.touch_first)  # fmt: skip
     result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
                       args.max_regrasps, progress=not args.no_progress)  # fmt: skip
     config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()

@@ -17,7 +17,7 @@ POLICIES = ("learned", "cylinder", "random")
 
 
 def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
-                 threshold: float):  # fmt: skip
+                 threshold: float, touch_first: bool = False):  # fmt: skip
     from regrasp.plan.search import CEMSearch, RandomSearch
     from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
 
@@ -51,7 +51,8 @@ def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
                else RandomSearch(objective=objective, threshold=threshold))  # fmt: skip
     if search not in ("random", "cem"):
         raise ValueError(f"--search must be random or cem, got {search!r}")
-    return LearnedPolicy(model, planner, threshold, name=ckpt["variant"])
+    label = ckpt["variant"] + ("_touch_first" if touch_first else "")
+    return LearnedPolicy(model, planner, threshold, name=label, touch_first=touch_first)
 
 
 def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, seed: int,

@@ -2,7 +2,8 @@
 
 Each step encodes the observation once, scores the planner's candidates, executes the chosen
 regrasp (move, close with its force) and, when the chosen action's calibrated success
-probability is above the threshold (0.9), lifts as part of that regrasp.
+probability is above the threshold (0.9), lifts as part of that regrasp. With ``touch_first``
+the close from open fingers never lifts (not in the paper).
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ class LearnedPolicy:
     search: RandomSearch | CEMSearch = field(default_factory=RandomSearch)
     threshold: float = 0.9
     name: str = "learned"
+    # Not the paper's: never lift on a close made from open fingers, so that the decision to
+    # lift has seen the GelSights in contact at least once.
+    touch_first: bool = False
 
     def __post_init__(self) -> None:
         self.scorer = FastScorer(self.model)
@@ -48,5 +52,7 @@ class LearnedPolicy:
 
         decision = self.search.plan(score, rng)
         a = decision.action
-        return Action(a[:4].copy(), float(a[4]), decision.probability > self.threshold,
-                      decision.probability)  # fmt: skip
+        lift = decision.probability > self.threshold
+        if self.touch_first and float(observation["force"][0]) <= 0.0:
+            lift = False
+        return Action(a[:4].copy(), float(a[4]), lift, decision.probability)

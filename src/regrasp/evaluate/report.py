@@ -36,7 +36,7 @@ def _table2_sections(run: Path) -> list[str]:
             base = set_dir.name.split("_round")[0]
             note = f", {SET_NOTES[set_dir.name]}" if set_dir.name in SET_NOTES else ""
             out += [f"## Grasping the `{base}` objects (Table 2{note})", "",
-                    table2_markdown(results, set_dir.name, base),
+                    table2_markdown(results, base),
                     "Per object: success rate (successes/trials). Average: the mean of the "
                     "per-object rates, with the Wilson 95% interval of all trials pooled. "
                     "Regrasps: closes after the first. Force: mean over successful grasps. "

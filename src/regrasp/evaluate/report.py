@@ -18,8 +18,15 @@ from pathlib import Path
 from regrasp import fileio
 from regrasp.evaluate.table2 import markdown as table2_markdown
 
-POLICY_ORDER = ("tactile_vision", "tactile_vision_touch_first", "vision", "vision_touch_first",
-                "cylinder", "random", "learned")
+POLICY_ORDER = (
+    "tactile_vision",
+    "tactile_vision_touch_first",
+    "vision",
+    "vision_touch_first",
+    "cylinder",
+    "random",
+    "learned",
+)
 
 
 def _table2_sections(run: Path) -> list[str]:

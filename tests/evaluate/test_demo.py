@@ -13,7 +13,7 @@ from regrasp.evaluate.demo import SCALES, DemoScale, run_demo
 TOY = DemoScale(name="toy", train_trials=30, preset="tiny", iterations=30, no_pose_iterations=20,
                 folds=5,
                 easy_objects=("green_tea_cup",), hard_objects=("marker",), eval_trials=1,
-                min_force_trials=1, on_policy_trials=0, workers=2)  # fmt: skip
+                min_force_trials=1, on_policy_trials=6, workers=2)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -35,10 +35,17 @@ def test_every_stage_writes_its_output(demo_run):
     for variant in ("tactile_vision", "vision", "no_pose"):
         m = json.loads((out / "models" / variant / "metrics.json").read_text())
         assert m["fold"] == 0 and m["folds"] == 5  # validated on objects it never saw
-    for set_name in ("easy", "hard"):
+    for set_name in ("easy", "hard", "hard_round2"):
         for policy in ("tactile_vision", "vision", "cylinder"):
             m = json.loads((out / "table2" / set_name / policy / "metrics.json").read_text())
             assert m["overall"]["trials"] == 1
+    on_policy = json.loads((out / "data_on_policy" / "collection.json").read_text())
+    assert on_policy["collect_config"]["on_policy"]["checkpoint"].endswith(
+        "models/tactile_vision/checkpoint.pt"
+    )
+    for variant in ("tactile_vision", "vision"):  # retrained on both rounds
+        config = json.loads((out / "models_round2" / variant / "config.json").read_text())
+        assert config["data"] == [str(out / "data"), str(out / "data_on_policy")]
     stages = json.loads((out / "demo.json").read_text())["stages"]
     assert "train no_pose" in stages and all(s["seconds"] >= 0 for s in stages.values())
     moves = json.loads((out / "analyses" / "analyses.json").read_text())["move_down"]
@@ -54,6 +61,8 @@ def test_report_shows_tables_figures_and_the_episode(demo_run):
     for heading in ("Demo at scale **toy**", "## In short", "## Dataset",
                     "## Trained models (first round)", "Grasping the `easy` objects",
                     "Grasping the `hard` objects", "## Minimum-force grasps",
+                    "## Trained models (after on-policy round)",
+                    "(Table 2, models retrained with the on-policy data)",
                     "## What the model learned", "## A recorded episode"):  # fmt: skip
         assert heading in md, heading
     html = page.read_text()

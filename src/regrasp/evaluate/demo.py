@@ -175,11 +175,10 @@ def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
 
     sets = {"easy": s.easy_objects, "hard": s.hard_objects}
     for set_name, names in sets.items():
-        label = "hard_round1" if s.on_policy_trials and set_name == "hard" else set_name
         for policy in (*LEARNED, "cylinder"):
-            folder = out / "table2" / label / policy
+            folder = out / "table2" / set_name / policy
             stages.run(
-                f"evaluate {label} {policy}",
+                f"evaluate {set_name} {policy}",
                 folder / "metrics.json",
                 evaluate_stage(set_name, names, policy, folder, out / "models"),
             )
@@ -206,8 +205,8 @@ def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
                 folder / "metrics.json",
                 train_stage([data, on_data], folder, variant),
             )
-        for policy in (*LEARNED, "cylinder"):
-            folder = out / "table2" / "hard" / policy
+        for policy in (*LEARNED, "cylinder"):  # the cylinder again: same seeds, same result
+            folder = out / "table2" / "hard_round2" / policy
             stages.run(f"evaluate hard {policy} (round 2)", folder / "metrics.json",
                        evaluate_stage("hard", s.hard_objects, policy, folder,
                                       out / "models_round2"))  # fmt: skip

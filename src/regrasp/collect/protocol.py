@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from regrasp.collect.cylinder import Cylinder, CylinderFitError, fit_cylinder
+from regrasp.collect.cylinder import Cylinder, fitted_cylinder, initial_grasp_pose
 from regrasp.collect.labels import tactile_contact
 from regrasp.sim.config import SimConfig
 from regrasp.sim.world import World
@@ -99,21 +99,10 @@ def _place_object(world: World, name: str, rng: np.random.Generator, cfg: Collec
 
 def _initial_grasp(rng: np.random.Generator, cfg: CollectConfig,
                    cyl: Cylinder | None) -> np.ndarray:  # fmt: skip
-    """Pose of the first grasp: around the fitted cylinder, height as the authors' code."""
-    t = cfg.trial
-    if cyl is None:  # nothing seen: aim at the middle of the workspace, low
-        cx, cy, h = 0.0, 0.0, 0.03
-    else:
-        cx, cy, h = cyl.centre_x_m, cyl.centre_y_m, cyl.height_m
-    z_min = cfg.sim.workspace.z_range_m[0]
-    lo = max(z_min, h - cfg.sim.gripper.finger_length_m)
-    hi = max(lo, h - t.top_margin_m)
-    p = t.xy_perturbation_m
+    """Pose of the first grasp (``initial_grasp_pose`` with this config), inside the workspace."""
     ws = cfg.sim.workspace
-    pose = np.array(
-        [cx + rng.uniform(-p, p), cy + rng.uniform(-p, p), rng.uniform(lo, hi),
-         rng.uniform(-math.pi / 2, math.pi / 2)]
-    )  # fmt: skip
+    pose = initial_grasp_pose(cyl, rng, cfg.sim.gripper.finger_length_m, ws.z_range_m[0],
+                              cfg.trial.xy_perturbation_m, cfg.trial.top_margin_m)  # fmt: skip
     pose[0] = np.clip(pose[0], *ws.x_range_m)
     pose[1] = np.clip(pose[1], *ws.y_range_m)
     return pose
@@ -166,10 +155,7 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
     _place_object(world, name, rng, cfg)
-    try:
-        cyl = fit_cylinder(world.scene_point_cloud(), rng, world.front_camera_pose()[0])
-    except CylinderFitError:
-        cyl = None
+    cyl = fitted_cylinder(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
     world.move_to(_initial_grasp(rng, cfg, cyl))
     force0 = rng.uniform(*cfg.trial.force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first

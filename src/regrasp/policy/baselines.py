@@ -8,8 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from regrasp.collect.cylinder import fitted_cylinder, initial_grasp_pose
 from regrasp.plan.actions import ActionRanges
-from regrasp.policy.base import Action, collection_start_pose, fitted_cylinder
+from regrasp.policy.base import Action
 
 
 @dataclass
@@ -44,7 +45,7 @@ class RandomRegraspPolicy:
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         self._attempts = 0
-        return collection_start_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
+        return initial_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
 
     def act(self, observation, rng) -> Action:
         in_contact = observation["force"][0] > 0

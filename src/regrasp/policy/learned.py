@@ -12,11 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from regrasp.collect.cylinder import fitted_cylinder, initial_grasp_pose
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.actions import action_vectors
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
-from regrasp.policy.base import Action, collection_start_pose, fitted_cylinder
+from regrasp.policy.base import Action
 
 IMAGE_KEYS = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
               "tactile_right_background")  # fmt: skip
@@ -36,7 +37,7 @@ class LearnedPolicy:
         self.scorer = FastScorer(self.model)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
-        return collection_start_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
+        return initial_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
         state = self.scorer.encode({k: observation[k] for k in IMAGE_KEYS})

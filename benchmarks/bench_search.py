@@ -17,7 +17,7 @@ import json
 import numpy as np
 
 import regrasp  # noqa: F401  (MUJOCO_GL)
-from regrasp.evaluate.analyses import IMAGE_KEYS, held_out_states
+from regrasp.evaluate.analyses import held_out_states
 from regrasp.plan.actions import action_vectors
 from regrasp.plan.search import CEMSearch, RandomSearch
 
@@ -34,7 +34,7 @@ def main() -> None:
     _, scorer, states = held_out_states(args.model, max_states=args.states)
     gaps: dict[str, dict[int, list[float]]] = {"random": {}, "cem": {}}
     for item in states:
-        encoded = scorer.encode({k: item[k] for k in IMAGE_KEYS})
+        encoded = scorer.encode(item)
         pose = item["pose"].numpy().astype(float)
         force = float(item["force_before"])
 

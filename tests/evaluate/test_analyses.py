@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from regrasp.evaluate.analyses import (
-    IMAGE_KEYS,
     _sweep,
     action_histograms,
     force_candidates,
@@ -39,7 +38,7 @@ def test_sweeps_change_only_their_axis_relative_to_the_state(tiny_model, small_d
     vec = np.zeros((3, 12), np.float32)
     vec[:, 4] = f[:, 4] - float(item["force_before"])
     vec[:, 5:9] = pose
-    want = naive_probabilities(model, {k: item[k] for k in IMAGE_KEYS}, vec)
+    want = naive_probabilities(model, item, vec)
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
 
 

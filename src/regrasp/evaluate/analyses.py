@@ -27,9 +27,6 @@ from regrasp.plan.actions import ActionRanges, action_vectors
 
 PAPER_RANGES = ActionRanges()
 
-IMAGE_KEYS = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
-              "tactile_right_background")  # fmt: skip
-
 
 def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0):
     """(model, scorer, states): the model and up to ``max_states`` held-out ``grasp`` examples
@@ -68,7 +65,7 @@ def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0)
 
 
 def _sweep(scorer, item: dict, candidates: np.ndarray) -> np.ndarray:
-    state = scorer.encode({k: item[k] for k in IMAGE_KEYS})
+    state = scorer.encode(item)
     pose = item["pose"].numpy().astype(float)
     vec = action_vectors(candidates, pose, float(item["force_before"]))
     return scorer.probabilities(state, vec)

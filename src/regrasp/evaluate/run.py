@@ -36,13 +36,11 @@ def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
         from regrasp.plan.scoring import FastScorer
 
         scorer = FastScorer(model)
-        keys = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
-                "tactile_right_background")  # fmt: skip
 
         def stable(obs) -> float:  # the current grasp, unchanged: a zero action
             zero = np.array([[0, 0, 0, 0, float(obs["force"][0])]])
             vec = action_vectors(zero, np.asarray(obs["pose"]), float(obs["force"][0]))
-            return float(scorer.probabilities({k: obs[k] for k in keys}, vec)[0])
+            return float(scorer.probabilities(obs, vec)[0])
 
         return RandomRegraspPolicy(stable=stable, threshold=threshold)
     from regrasp.policy.learned import LearnedPolicy

@@ -11,13 +11,16 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from regrasp.data.schema import IMAGE_FIELDS
 from regrasp.model.network import VisuoTactileNet
 
 
 def _one(state: dict) -> dict:
-    """A batch of one state (adds the batch axis to unbatched arrays or tensors)."""
+    """The state's images as a batch of one (an observation or a dataset item: other keys
+    are ignored; the batch axis is added to unbatched arrays or tensors)."""
     out = {}
-    for key, value in state.items():
+    for key in IMAGE_FIELDS:
+        value = state[key]
         t = torch.as_tensor(np.asarray(value)) if not torch.is_tensor(value) else value
         out[key] = t if t.ndim == 4 else t.unsqueeze(0)
     return out
@@ -32,8 +35,7 @@ class FastScorer:
 
     @torch.no_grad()
     def encode(self, state: dict) -> torch.Tensor:
-        images = {k: v for k, v in _one(state).items() if k != "action_vector"}
-        return self.model.encode_state(images)
+        return self.model.encode_state(_one(state))
 
     @torch.no_grad()
     def probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
@@ -56,6 +58,6 @@ def naive_probabilities(model: VisuoTactileNet, state: dict, vectors: np.ndarray
     out = []
     for i in range(0, len(vectors), batch):
         v = torch.as_tensor(vectors[i : i + batch], dtype=torch.float32)
-        rep = {k: t.expand(len(v), *t.shape[1:]) for k, t in one.items() if k != "action_vector"}
+        rep = {k: t.expand(len(v), *t.shape[1:]) for k, t in one.items()}
         out.append(torch.sigmoid(a * model(dict(rep, action_vector=v)) + b))
     return torch.cat(out).numpy()

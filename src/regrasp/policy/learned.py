@@ -19,9 +19,6 @@ from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
 from regrasp.policy.base import Action
 
-IMAGE_KEYS = ("rgb", "tactile_left", "tactile_right", "tactile_left_background",
-              "tactile_right_background")  # fmt: skip
-
 
 @dataclass
 class LearnedPolicy:
@@ -40,7 +37,7 @@ class LearnedPolicy:
         return initial_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
-        state = self.scorer.encode({k: observation[k] for k in IMAGE_KEYS})
+        state = self.scorer.encode(observation)
         pose = np.asarray(observation["pose"], dtype=float)
         force_now = float(observation["force"][0])
         if force_now <= 0.0:

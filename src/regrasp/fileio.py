@@ -38,6 +38,16 @@ def write_text(path: Path, text: str) -> None:
     replace_atomically(path, lambda tmp: Path(tmp).write_text(text))
 
 
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def save_figure(fig, path: Path, dpi: int = 110) -> None:
     """A Matplotlib figure as a PNG, atomically (rendered with the Agg canvas)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg

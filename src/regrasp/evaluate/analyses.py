@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from regrasp import fileio
 from regrasp.plan.actions import ActionRanges, action_vectors
 
 PAPER_RANGES = ActionRanges()
@@ -100,9 +101,10 @@ def _state_images(ax_row, item: dict, title: str) -> None:
     ax_row[0].set_ylabel(title, fontsize=8)
 
 
-def force_sweep(model_dir, out_png: Path, ranges: ActionRanges = PAPER_RANGES) -> dict:
-    plt = _pyplot()
-    _, scorer, states = held_out_states(model_dir)
+def force_sweep(scorer, states: list[dict], out_png: Path,
+                ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+    """``scorer`` and ``states`` as ``held_out_states`` gives them."""
+    plt = fileio.pyplot()
     forces = np.linspace(*ranges.force_range_n, 43)
     curves = np.stack([_sweep(scorer, s, force_candidates(forces)) for s in states])
     stable = int(np.argmax(curves.mean(1)))
@@ -145,9 +147,10 @@ def force_sweep(model_dir, out_png: Path, ranges: ActionRanges = PAPER_RANGES) -
             "median_p": q50.tolist(), "fraction_rising": rising}  # fmt: skip
 
 
-def height_sweep(model_dir, out_png: Path, ranges: ActionRanges = PAPER_RANGES) -> dict:
-    plt = _pyplot()
-    _, scorer, states = held_out_states(model_dir)
+def height_sweep(scorer, states: list[dict], out_png: Path,
+                ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+    """``scorer`` and ``states`` as ``held_out_states`` gives them."""
+    plt = fileio.pyplot()
     m = ranges.max_translation_m
     dz = np.linspace(-m, m, 41)
     curves = np.stack([_sweep(scorer, s, height_candidates(dz, float(s["force_before"])))
@@ -183,7 +186,7 @@ def read_episodes(paths: list[Path]) -> list[dict]:
 def action_histograms(episode_files: list[Path], out_png: Path, policy: str,
                       ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
     """Histograms of every regrasp executed in the successful episodes."""
-    plt = _pyplot()
+    plt = fileio.pyplot()
     episodes = read_episodes(episode_files)
     actions = [a for e in episodes if e["success"] for a in e["actions"]]
     m_cm = ranges.max_translation_m * 100
@@ -222,7 +225,7 @@ def move_down(model_dir, out_png: Path, k: int = 3,
               ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
     """Held-out states with the most and least predicted gain of moving down the full range
     against not moving (force unchanged), for a model without the pose input."""
-    plt = _pyplot()
+    plt = fileio.pyplot()
     from regrasp.train.checkpoint import load_checkpoint
 
     if load_checkpoint(model_dir)["model_config"]["use_pose"]:
@@ -256,20 +259,9 @@ def move_down(model_dir, out_png: Path, k: int = 3,
             "fraction_positive": float(np.mean(gain > 0)), "examples": rows}  # fmt: skip
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _save(fig, path: Path) -> None:
-    from regrasp import fileio
-
     fileio.save_figure(fig, path)
-    _pyplot().close(fig)
+    fileio.pyplot().close(fig)
 
 
 def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | None = None,
@@ -289,15 +281,14 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}
     if model_dir is not None:
-        results["force_sweep"] = force_sweep(model_dir, out / "force_sweep.png")
-        results["height_sweep"] = height_sweep(model_dir, out / "height_sweep.png")
+        _, scorer, states = held_out_states(model_dir)  # once for both sweeps
+        results["force_sweep"] = force_sweep(scorer, states, out / "force_sweep.png")
+        results["height_sweep"] = height_sweep(scorer, states, out / "height_sweep.png")
     if episode_files:
         results["action_histograms"] = action_histograms(
             episode_files, out / "action_histograms.png", policy
         )
     if no_pose_dir is not None:
         results["move_down"] = move_down(no_pose_dir, out / "move_down.png")
-    from regrasp import fileio
-
     fileio.write_text(out / "analyses.json", json.dumps(results, indent=2))
     return results

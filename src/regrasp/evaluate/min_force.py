@@ -14,7 +14,7 @@ import numpy as np
 
 from regrasp import fileio
 from regrasp.evaluate.episode import run_episode
-from regrasp.evaluate.table2 import wilson_interval
+from regrasp.evaluate.table2 import episode_stats
 from regrasp.sim.objects import ObjectSet
 from regrasp.sim.world import World
 
@@ -32,13 +32,8 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
     for objective, policy in policies.items():
         eps = [run_episode(world, policy, object_name, np.random.default_rng([seed, t]),
                            max_regrasps) for t in range(trials)]  # fmt: skip
-        forces = [e.force_n for e in eps if e.success]
-        k = sum(e.success for e in eps)
-        lo, hi = wilson_interval(k, trials)
-        results[objective] = {"trials": trials, "successes": k, "success_rate": k / trials,
-                              "wilson_low": lo, "wilson_high": hi,
-                              "mean_force_n": float(np.mean(forces)) if forces else float("nan"),
-                              "forces_n": forces}  # fmt: skip
+        results[objective] = {**episode_stats(eps),
+                              "forces_n": [e.force_n for e in eps if e.success]}  # fmt: skip
     world.close_renderer()
     out.mkdir(parents=True, exist_ok=True)
     fileio.write_text(out / "min_force.json", json.dumps(results, indent=2))
@@ -56,11 +51,7 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
 
 
 def _histogram(results: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = fileio.pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.2))
     bins = np.linspace(4, 25, 15)
     for objective, r in results.items():

@@ -28,6 +28,18 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+def episode_stats(eps: list[Episode]) -> dict:
+    """trials, successes, success_rate, Wilson interval, mean_regrasps, mean_force_n (over
+    the successful grasps; NaN when none)."""
+    k = sum(e.success for e in eps)
+    good = [e.force_n for e in eps if e.success]
+    lo, hi = wilson_interval(k, len(eps))
+    return {"trials": len(eps), "successes": k, "success_rate": k / len(eps),
+            "wilson_low": lo, "wilson_high": hi,
+            "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
+            "mean_force_n": float(np.mean(good)) if good else float("nan")}  # fmt: skip
+
+
 def aggregate(episodes: list[Episode]) -> dict:
     """Per object and overall: trials, successes, success_rate, Wilson interval,
     mean_regrasps, mean_force_n (over successful grasps). The set average is the mean of
@@ -35,18 +47,8 @@ def aggregate(episodes: list[Episode]) -> dict:
     by_object: dict[str, list[Episode]] = defaultdict(list)
     for e in episodes:
         by_object[e.object_name].append(e)
-
-    def stats(eps: list[Episode]) -> dict:
-        k = sum(e.success for e in eps)
-        good = [e.force_n for e in eps if e.success]
-        lo, hi = wilson_interval(k, len(eps))
-        return {"trials": len(eps), "successes": k, "success_rate": k / len(eps),
-                "wilson_low": lo, "wilson_high": hi,
-                "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
-                "mean_force_n": float(np.mean(good)) if good else float("nan")}  # fmt: skip
-
-    per_object = {name: stats(eps) for name, eps in sorted(by_object.items())}
-    overall = stats(episodes)
+    per_object = {name: episode_stats(eps) for name, eps in sorted(by_object.items())}
+    overall = episode_stats(episodes)
     overall["set_average"] = float(np.mean([s["success_rate"] for s in per_object.values()]))
     return {"per_object": per_object, "overall": overall}
 

@@ -80,13 +80,9 @@ def fit_platt(logits: np.ndarray, labels: np.ndarray, iterations: int = 100) -> 
 def reliability_diagram(labels: np.ndarray, before: np.ndarray, after: np.ndarray,
                         path: Path, bins: int = 10) -> None:  # fmt: skip
     """PNG: observed success rate against predicted probability, before and after Platt."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from regrasp import fileio
 
+    plt = fileio.pyplot()
     fig, ax = plt.subplots(figsize=(4.5, 4.5), dpi=110)
     ax.plot([0, 1], [0, 1], color="0.6", lw=1, ls="--", label="perfect")
     edges = np.linspace(0, 1, bins + 1)

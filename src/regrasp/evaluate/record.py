@@ -15,7 +15,7 @@ from PIL import Image, ImageDraw
 
 from regrasp import fileio
 from regrasp.evaluate.episode import Episode, run_episode
-from regrasp.sim.montage import tactile_difference
+from regrasp.sim.montage import side_by_side, tactile_difference
 from regrasp.sim.objects import ObjectSet
 from regrasp.sim.world import World
 
@@ -28,33 +28,20 @@ def frame(world: World, height_px: int = 200, tactile: str = "difference") -> np
     GelSights are shown as their change from the pre-contact frame (x3, as the paper's
     figures) or, with ``tactile="raw"``, as rendered."""
     obs = world.observe()
-    images, labels = [obs["rgb"]], ["front camera"]
+    images = [(obs["rgb"], "front camera")]
     for side in ("left", "right"):
         if tactile == "raw":
-            images.append(obs[f"tactile_{side}"])
-            labels.append(f"GelSight {side}")
+            images.append((obs[f"tactile_{side}"], f"GelSight {side}"))
         else:
-            images.append(tactile_difference(obs[f"tactile_{side}"],
-                                             obs[f"tactile_{side}_background"]))  # fmt: skip
-            labels.append(f"GelSight {side}, change x3")
-    tiles = []
-    for img in images:
-        pil = Image.fromarray(img)
-        width = round(pil.width * height_px / pil.height)
-        tiles.append(pil.resize((width, height_px), Image.BILINEAR))
-    width = sum(t.width for t in tiles) + 4 * (len(tiles) - 1)
-    width += width % 2
-    canvas = Image.new("RGB", (width, height_px + 20), (255, 255, 255))
-    draw = ImageDraw.Draw(canvas)
-    x = 0
-    for tile, label in zip(tiles, labels, strict=True):
-        canvas.paste(tile, (x, 0))
-        draw.text((x + 4, 4), label, fill=(255, 255, 255))
-        x += tile.width + 4
+            diff = tactile_difference(obs[f"tactile_{side}"], obs[f"tactile_{side}_background"])
+            images.append((diff, f"GelSight {side}, change x3"))
+    tiles = side_by_side(images, height_px)
+    canvas = Image.new("RGB", (tiles.width + tiles.width % 2, tiles.height + 20), (255,) * 3)
+    canvas.paste(tiles, (0, 0))
     text = (f"t = {world.time_s:5.2f} s   force {world.force_command_n:4.1f} N   "
             f"gripper z {world.pose()[2] * 100:4.1f} cm   object z "
             f"{world.object_com()[2] * 100:4.1f} cm")  # fmt: skip
-    draw.text((4, height_px + 4), text, fill=(0, 0, 0))
+    ImageDraw.Draw(canvas).text((4, tiles.height + 4), text, fill=(0, 0, 0))
     return np.asarray(canvas)
 
 

@@ -21,27 +21,26 @@ def _tile(img: np.ndarray, height: int, label: str) -> Image.Image:
     return canvas
 
 
-def montage(obs: dict[str, np.ndarray], height: int = 240) -> np.ndarray:
-    """One RGB image: front camera | left GelSight | right GelSight | both differences."""
-    tiles = [
-        _tile(obs["rgb"], height, "front camera"),
-        _tile(obs["tactile_left"], height, "GelSight left"),
-        _tile(obs["tactile_right"], height, "GelSight right"),
-        _tile(
-            tactile_difference(obs["tactile_left"], obs["tactile_left_background"]),
-            height,
-            "left - background (x3)",
-        ),
-        _tile(
-            tactile_difference(obs["tactile_right"], obs["tactile_right_background"]),
-            height,
-            "right - background (x3)",
-        ),
-    ]
+def side_by_side(images: list[tuple[np.ndarray, str]], height: int = 240) -> Image.Image:
+    """Labelled images scaled to one height, left to right with 4 px gaps."""
+    tiles = [_tile(img, height, label) for img, label in images]
     width = sum(t.width for t in tiles) + 4 * (len(tiles) - 1)
     out = Image.new("RGB", (width, tiles[0].height), (255, 255, 255))
     x = 0
     for t in tiles:
         out.paste(t, (x, 0))
         x += t.width + 4
-    return np.asarray(out)
+    return out
+
+
+def montage(obs: dict[str, np.ndarray], height: int = 240) -> np.ndarray:
+    """One RGB image: front camera | left GelSight | right GelSight | both differences."""
+    diffs = [tactile_difference(obs[f"tactile_{s}"], obs[f"tactile_{s}_background"])
+             for s in ("left", "right")]  # fmt: skip
+    return np.asarray(side_by_side([
+        (obs["rgb"], "front camera"),
+        (obs["tactile_left"], "GelSight left"),
+        (obs["tactile_right"], "GelSight right"),
+        (diffs[0], "left - background (x3)"),
+        (diffs[1], "right - background (x3)"),
+    ], height))  # fmt: skip

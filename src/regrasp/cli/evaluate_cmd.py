@@ -6,16 +6,15 @@ import json
 from pathlib import Path
 
 from regrasp.evaluate.run import POLICIES
+from regrasp.plan.objectives import OBJECTIVES
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("evaluate", help="grasp evaluation of a policy (Table 2)")
-    p.add_argument("--objects", default="easy", help="built-in set or object YAML (easy)")
-    p.add_argument("--policy", required=True, choices=POLICIES)
-    p.add_argument("--out", type=Path, required=True)
+def add_policy_arguments(p, required: bool = False) -> None:
+    """--policy and what a policy is built from (evaluate, record)."""
+    p.add_argument("--policy", required=required, default=None if required else "cylinder",
+                   choices=POLICIES)  # fmt: skip
     p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
-    p.add_argument("--objective", default="max_success", choices=["max_success", "min_force",
-                                                                  "tradeoff"])  # fmt: skip
+    p.add_argument("--objective", default="max_success", choices=OBJECTIVES)
     p.add_argument("--search", default="random", choices=["random", "cem"])
     p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
     p.add_argument(
@@ -23,6 +22,20 @@ def add_parser(sub) -> None:
         action="store_true",
         help="learned: never lift on the close from open fingers (not the paper's)",
     )
+
+
+def policy_from_args(args):
+    from regrasp.evaluate.run import build_policy
+
+    return build_policy(args.policy, args.checkpoint, args.objective, args.search,
+                        args.threshold, args.touch_first)  # fmt: skip
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("evaluate", help="grasp evaluation of a policy (Table 2)")
+    p.add_argument("--objects", default="easy", help="built-in set or object YAML (easy)")
+    p.add_argument("--out", type=Path, required=True)
+    add_policy_arguments(p, required=True)
     p.add_argument("--trials", type=int, default=10, help="per object (10)")
     p.add_argument("--max-regrasps", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
@@ -32,12 +45,11 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from regrasp import fileio
-    from regrasp.evaluate.run import build_policy, evaluate
+    from regrasp.evaluate.run import evaluate
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)
-    policy = build_policy(args.policy, args.checkpoint, args.objective, args.search,
-                          args.threshold, args.touch_first)  # fmt: skip
+    policy = policy_from_args(args)
     result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
                       args.max_regrasps, progress=not args.no_progress)  # fmt: skip
     config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Any
 
 import torch
 
+from regrasp import fileio
 from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import list_shards
 from regrasp.model.config import ModelConfig
@@ -62,9 +62,7 @@ def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset:
         "scheduler": scheduler.state_dict() if scheduler is not None else {},
         "extra": json.dumps(extra or {}),
     }
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(payload, tmp)
-    os.replace(tmp, path)
+    fileio.replace_atomically(path, lambda tmp: torch.save(payload, tmp))
 
 
 def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:

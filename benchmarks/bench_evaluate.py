@@ -15,7 +15,7 @@ import numpy as np
 
 import regrasp  # noqa: F401  (MUJOCO_GL)
 from regrasp.evaluate.episode import run_episode
-from regrasp.evaluate.run import build_policy
+from regrasp.policy.build import build_policy
 from regrasp.sim.objects import load_object_set
 from regrasp.sim.world import World
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from regrasp.evaluate.run import POLICIES
 from regrasp.plan.objectives import OBJECTIVES
+from regrasp.policy.build import POLICIES
 
 
 def add_policy_arguments(p, required: bool = False) -> None:
@@ -25,7 +25,7 @@ def add_policy_arguments(p, required: bool = False) -> None:
 
 
 def policy_from_args(args):
-    from regrasp.evaluate.run import build_policy
+    from regrasp.policy.build import build_policy
 
     return build_policy(args.policy, args.checkpoint, args.objective, args.search,
                         args.threshold, args.touch_first)  # fmt: skip

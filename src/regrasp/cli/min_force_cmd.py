@@ -20,7 +20,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from regrasp.evaluate.min_force import min_force_experiment
-    from regrasp.evaluate.run import build_policy
+    from regrasp.policy.build import build_policy
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)

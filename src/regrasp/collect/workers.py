@@ -115,17 +115,13 @@ def load_policy(on_policy: OnPolicyConfig):
     the collection was started with."""
     import torch
 
-    from regrasp.plan.search import RandomSearch
-    from regrasp.policy.learned import LearnedPolicy
-    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
+    from regrasp.policy.build import build_policy
 
     if checkpoint_sha256(on_policy.checkpoint) != on_policy.checkpoint_sha256:
         raise DatasetError(f"{on_policy.checkpoint} changed since this collection started")
     torch.set_num_threads(1)  # one core per worker, as the simulation
-    ckpt = load_checkpoint(on_policy.checkpoint)
-    search = RandomSearch(objective="max_success", threshold=on_policy.threshold)
-    return LearnedPolicy(model_from_checkpoint(ckpt), search, on_policy.threshold,
-                         name=ckpt["variant"])  # fmt: skip
+    return build_policy("learned", on_policy.checkpoint, "max_success", "random",
+                        on_policy.threshold)  # fmt: skip
 
 
 class Collector:

@@ -118,7 +118,8 @@ def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
     from regrasp.evaluate.min_force import min_force_experiment
     from regrasp.evaluate.record import record_episode
     from regrasp.evaluate.report import write_report
-    from regrasp.evaluate.run import build_policy, evaluate
+    from regrasp.evaluate.run import evaluate
+    from regrasp.policy.build import build_policy
     from regrasp.train.loop import train, train_config
 
     if isinstance(scale, str):

@@ -44,7 +44,8 @@ def tiny_model(small_dataset, tmp_path_factory):
     """A tactile_vision model of the tiny preset, trained for 4 iterations on small_dataset."""
     from dataclasses import replace
 
-    from regrasp.train.loop import TRAIN_PRESETS, train
+    from regrasp.train.config import TRAIN_PRESETS
+    from regrasp.train.loop import train
 
     out = tmp_path_factory.mktemp("tiny_model") / "tactile_vision"
     cfg = replace(TRAIN_PRESETS["tiny"], iterations=4)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 import regrasp  # noqa: F401  (MUJOCO_GL)
-from regrasp.collect.cylinder import fit_cylinder
+from regrasp.sim.cylinder import fit_cylinder
 from regrasp.sim.objects import load_object_set
 from regrasp.sim.world import World
 

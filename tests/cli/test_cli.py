@@ -86,3 +86,27 @@ def test_console_script_is_installed():
     exe = Path(sys.executable).with_name("regrasp")
     result = subprocess.run([str(exe), "--help"], capture_output=True, text=True, check=True)
     assert "sim-demo" in result.stdout and "objects" in result.stdout
+
+
+def test_expected_errors_are_one_line_and_bugs_raise(monkeypatch, capsys):
+    """A ConfigError names the flag; an unexpected exception is not turned into exit 2."""
+    import pytest
+
+    from regrasp.cli import objects_cmd
+    from regrasp.errors import ConfigError
+
+    def bad_value(args):
+        raise ConfigError("out", "must be a folder, got x")
+
+    monkeypatch.setattr(objects_cmd, "run_list", bad_value)
+    assert main(["objects", "list", "easy"]) == 2
+    assert "regrasp objects: error: out must be a folder" in capsys.readouterr().err
+    assert main(["plan-bench", "--candidates", "0"]) == 2  # a parameter with a flag
+    assert "error: --candidates must be at least 1" in capsys.readouterr().err
+
+    def bug(args):
+        return {}["missing"]
+
+    monkeypatch.setattr(objects_cmd, "run_list", bug)
+    with pytest.raises(KeyError):
+        main(["objects", "list", "easy"])

@@ -20,6 +20,35 @@ def test_evaluate_cylinder_writes_table2(tmp_path, capsys):
     for key in ("trials", "successes", "success_rate", "mean_regrasps", "mean_force_n"):
         assert key in metrics["overall"] and key in metrics["per_object"]["cup"]
     assert (out / "table2.csv").is_file() and (out / "config.json").is_file()
+    # seeds are keyed by object name: the last object alone gets the same episode
+    from regrasp.evaluate.run import evaluate
+    from regrasp.policy.baselines import CylinderPolicy
+    from regrasp.sim.objects import load_object_set
+
+    objects = load_object_set(TEST_OBJECTS)
+    last = objects.names()[-1]
+    alone = tmp_path / "alone"
+    evaluate(objects.subset([last]), "one", CylinderPolicy(), alone, 1, 0, 10, progress=False)
+    episodes = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    [again] = [json.loads(line) for line in (alone / "episodes.jsonl").read_text().splitlines()]
+    assert again == next(e for e in episodes if e["object_name"] == last)
+
+
+def test_a_policy_acts_in_the_world_its_model_was_trained_in(tiny_model):
+    from dataclasses import replace
+
+    from regrasp.evaluate.run import world_for
+    from regrasp.policy.baselines import CylinderPolicy
+    from regrasp.policy.build import build_policy
+    from regrasp.sim.config import SimConfig
+    from regrasp.sim.objects import load_object_set
+
+    objects = load_object_set(TEST_OBJECTS)
+    assert build_policy("learned", str(tiny_model)).sim == SimConfig()  # the data's world
+    other = replace(SimConfig(), timestep_s=0.001)
+    policy = CylinderPolicy(sim=other)
+    assert world_for(objects, policy).config == other
+    assert world_for(objects, policy, SimConfig()).config == SimConfig()  # told otherwise
 
 
 def test_evaluate_bad_input(tmp_path, capsys):
@@ -27,7 +56,7 @@ def test_evaluate_bad_input(tmp_path, capsys):
     assert main(["evaluate", "--objects", "nope", "--policy", "cylinder", "--out", str(out)]) == 2
     assert "unknown object set 'nope'" in capsys.readouterr().err
     assert main(["evaluate", "--policy", "learned", "--out", str(out)]) == 2
-    assert "needs --checkpoint" in capsys.readouterr().err
+    assert "--checkpoint is needed by the learned policy" in capsys.readouterr().err
     assert main(["evaluate", "--policy", "learned", "--checkpoint", str(tmp_path / "x"),
                  "--out", str(out)]) == 2  # fmt: skip
     assert "no such checkpoint" in capsys.readouterr().err
@@ -39,7 +68,8 @@ def test_evaluate_bad_input(tmp_path, capsys):
 
 
 def test_min_force_experiment(small_dataset, tmp_path, capsys):
-    from regrasp.train.loop import TRAIN_PRESETS, train
+    from regrasp.train.config import TRAIN_PRESETS
+    from regrasp.train.loop import train
 
     model = tmp_path / "m"
     cfg = TRAIN_PRESETS["tiny"].__class__(**{**TRAIN_PRESETS["tiny"].__dict__, "iterations": 2})

@@ -16,7 +16,7 @@ def test_train_cli_end_to_end(small_dataset, tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["variant"] == "vision" and metrics["iterations"] == 3
     assert main(args) == 2  # a second run into the same folder needs --resume
-    assert "pass --resume" in capsys.readouterr().err
+    assert "--resume is needed to continue" in capsys.readouterr().err
 
 
 def test_train_cli_bad_input(small_dataset, tmp_path, capsys):
@@ -26,7 +26,7 @@ def test_train_cli_bad_input(small_dataset, tmp_path, capsys):
     assert main([*args, "--folds", "3"]) == 2
     assert "--folds and --fold go together" in capsys.readouterr().err
     assert main([*args, "--pretrained", str(tmp_path / "w.pth")]) == 2
-    assert "--pretrained: no such file" in capsys.readouterr().err
+    assert "no such file (pretrained weights)" in capsys.readouterr().err
     assert main([*args, "--iterations", "0"]) == 2
     assert "--iterations must be at least 1" in capsys.readouterr().err
     assert not (tmp_path / "o" / "checkpoint.pt").exists()

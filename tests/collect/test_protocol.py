@@ -8,13 +8,9 @@ import numpy as np
 import pytest
 
 from regrasp.collect.labels import tactile_contact
-from regrasp.collect.protocol import (
-    CollectConfig,
-    gripper_frame_motion,
-    run_trial,
-    sample_action,
-)
+from regrasp.collect.protocol import CollectConfig, run_trial, sample_action
 from regrasp.data.schema import ALL_FIELDS, IMAGE_FIELDS
+from regrasp.sim.episode import gripper_frame_motion
 
 CFG = CollectConfig(objects="tests", seed=3)
 
@@ -56,7 +52,7 @@ def test_actions_within_the_papers_ranges():
     ws = CFG.sim.workspace
     for _ in range(500):
         pose = np.array([rng.uniform(-0.2, 0.2), 0.0, rng.uniform(0.01, 0.1), 0.0])
-        motion, force = sample_action(rng, CFG, pose)
+        motion, force = sample_action(rng, CFG.sim, pose)
         assert np.all(np.abs(motion[:3]) <= 0.02)
         assert abs(motion[3]) <= math.radians(17) + 1e-12
         assert 4.0 <= force <= 25.0
@@ -65,9 +61,9 @@ def test_actions_within_the_papers_ranges():
 
 
 def test_gripper_frame_motion_rotates_with_yaw():
-    np.testing.assert_allclose(gripper_frame_motion(0.01, 0.0, 0.02, 0.0), [0.01, 0, 0.02])
+    np.testing.assert_allclose(gripper_frame_motion([0.01, 0.0, 0.02], 0.0), [0.01, 0, 0.02])
     np.testing.assert_allclose(
-        gripper_frame_motion(0.01, 0.0, 0.0, math.pi / 2), [0, -0.01, 0], atol=1e-9
+        gripper_frame_motion([0.01, 0.0, 0.0], math.pi / 2), [0, -0.01, 0], atol=1e-9
     )
 
 

@@ -65,9 +65,9 @@ def test_other_options_on_the_same_folder_are_refused(tmp_path, test_objects, sm
     with pytest.raises(DatasetError, match="different collect config"):
         collect(test_objects, 8, small_dataset, other, progress=False)
     assert sorted(p.name for p in small_dataset.iterdir()) == before
-    with pytest.raises(ValueError, match="--trials must be at least 1"):
+    with pytest.raises(ValueError, match="trials must be at least 1"):
         collect(test_objects, 0, tmp_path / "x", CFG, progress=False)
-    with pytest.raises(ValueError, match="--address needs --backend ray"):
+    with pytest.raises(ValueError, match="address needs the ray backend"):
         collect(test_objects, 1, tmp_path / "x", CFG, address="auto", progress=False)
 
 
@@ -112,14 +112,19 @@ def test_ray_backend_collects_the_same_trials(tmp_path, test_objects):
     assert_same(load_all(out), load_all(local))
 
 
-def _on_policy(checkpoint: Path, exploration: float) -> CollectConfig:
+def _on_policy(checkpoint: Path, exploration: float) -> dict:
+    """collect()'s on-policy arguments: the config and the policy factory, as the CLI builds
+    them."""
     from dataclasses import replace
+    from functools import partial
 
     from regrasp.collect.protocol import OnPolicyConfig
-    from regrasp.collect.workers import checkpoint_sha256
+    from regrasp.model.checkpoint import checkpoint_sha256
+    from regrasp.policy.build import on_policy
 
-    return replace(CFG, on_policy=OnPolicyConfig(str(checkpoint), checkpoint_sha256(checkpoint),
-                                                 exploration=exploration))  # fmt: skip
+    op = OnPolicyConfig(str(checkpoint), checkpoint_sha256(checkpoint), exploration=exploration)
+    return {"cfg": replace(CFG, on_policy=op),
+            "policy_factory": partial(on_policy, op.checkpoint, op.checkpoint_sha256)}  # fmt: skip
 
 
 def test_on_policy_collection(tmp_path, test_objects, tiny_model):
@@ -127,11 +132,11 @@ def test_on_policy_collection(tmp_path, test_objects, tiny_model):
     collect(test_objects, 3, random_data, CFG, progress=False)
     # exploration 1: every regrasp is the random one, so the data equal the random dataset's
     explore = tmp_path / "explore"
-    collect(test_objects, 3, explore, _on_policy(tiny_model, 1.0), progress=False)
+    collect(test_objects, 3, explore, **_on_policy(tiny_model, 1.0), progress=False)
     assert_same(load_all(random_data), load_all(explore))
     # exploration 0: the model chooses; same format, other actions, within the ranges
     chosen = tmp_path / "chosen"
-    collect(test_objects, 3, chosen, _on_policy(tiny_model, 0.0), progress=False)
+    collect(test_objects, 3, chosen, **_on_policy(tiny_model, 0.0), progress=False)
     a, c = load_all(random_data), load_all(chosen)
     assert a.keys() == c.keys()
     for t in range(3):
@@ -145,15 +150,17 @@ def test_on_policy_collection(tmp_path, test_objects, tiny_model):
 def test_on_policy_refuses_a_changed_checkpoint(tmp_path, test_objects, tiny_model):
     import shutil
 
-    from regrasp.collect.workers import checkpoint_sha256
+    from regrasp.model.checkpoint import CheckpointError, checkpoint_sha256
 
     ckpt = tmp_path / "model"
     shutil.copytree(tiny_model, ckpt)
-    cfg = _on_policy(ckpt, 0.5)
-    collect(test_objects, 1, tmp_path / "d", cfg, progress=False)
+    args = _on_policy(ckpt, 0.5)
+    collect(test_objects, 1, tmp_path / "d", **args, progress=False)
     with open(ckpt / "checkpoint.pt", "ab") as f:
         f.write(b"retrained")
-    assert checkpoint_sha256(ckpt) != cfg.on_policy.checkpoint_sha256
-    with pytest.raises(DatasetError, match="changed since this collection started"):
-        collect(test_objects, 2, tmp_path / "d", cfg, progress=False)
+    assert checkpoint_sha256(ckpt) != args["cfg"].on_policy.checkpoint_sha256
+    with pytest.raises(CheckpointError, match="changed since this collection started"):
+        collect(test_objects, 2, tmp_path / "d", **args, progress=False)
+    with pytest.raises(ValueError, match="policy_factory is needed"):  # on-policy needs one
+        collect(test_objects, 2, tmp_path / "d", args["cfg"], progress=False)
     assert len(list_shards(tmp_path / "d")) == 1

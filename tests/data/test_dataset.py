@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import torch
 
-from regrasp.data.dataset import GraspDataset, fold_split, object_folds
+from regrasp.data.dataset import GraspDataset
 from regrasp.data.shards import DatasetError
+from regrasp.data.splits import object_folds, split_rows, subsets
 
 
 def test_items_and_filters(small_dataset):
@@ -53,9 +54,12 @@ def test_fold_split_never_shares_an_object(small_dataset):
     everything = GraspDataset(small_dataset)
     k = min(3, len(set(everything.object_names)))
     for fold in range(k):
-        train, test = fold_split(small_dataset, k, fold)
-        assert not set(train.object_names) & set(test.object_names)
-        assert len(train) + len(test) == len(everything)
+        masks = split_rows(everything, 0, 0.1, 0.1, k, fold)
+        parts = subsets(everything, masks)
+        train = set(parts["train"].object_names) | set(parts["calib"].object_names)
+        assert not train & set(parts["val"].object_names)
+        assert sum(len(p) for p in parts.values()) == len(everything)
+        assert sum(m.astype(int) for m in masks.values()).tolist() == [1] * len(everything)
 
 
 def test_missing_or_empty_folder_is_an_error(tmp_path):

@@ -23,7 +23,7 @@ TEST_OBJECTS = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
 
 def test_sweeps_change_only_their_axis_relative_to_the_state(tiny_model, small_dataset):
     from regrasp.data.dataset import GraspDataset
-    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
+    from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
 
     f = force_candidates(np.array([4.0, 10.0, 25.0]))
     assert np.all(f[:, :4] == 0) and f[:, 4].tolist() == [4.0, 10.0, 25.0]

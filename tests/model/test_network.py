@@ -134,7 +134,7 @@ def test_pretrained_resnet_weights_load(tmp_path):
 
 
 def test_unknown_preset_or_variant():
-    with pytest.raises(ValueError, match="unknown preset 'huge'"):
+    with pytest.raises(ValueError, match="preset must be one of .*'huge'"):
         model_config("huge", "vision")
-    with pytest.raises(ValueError, match="unknown variant 'smell'"):
+    with pytest.raises(ValueError, match="variant must be one of .*'smell'"):
         model_config("tiny", "smell")

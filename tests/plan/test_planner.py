@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 import torch
 
-from regrasp.collect.protocol import gripper_frame_motion
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
-from regrasp.plan.actions import ActionRanges, action_vectors, sample_candidates
+from regrasp.plan.actions import ActionRanges, action_vectors, paper_ranges, sample_candidates
 from regrasp.plan.bench import synthetic_state
 from regrasp.plan.objectives import choose, max_success, min_force
 from regrasp.plan.scoring import FastScorer, naive_probabilities
 from regrasp.plan.search import CEMSearch, RandomSearch
+from regrasp.sim.episode import gripper_frame_motion
 
 
 def test_candidates_respect_the_ranges_and_include_the_force_sweep():
@@ -35,7 +35,7 @@ def test_action_vectors_match_the_datasets_layout():
     v = action_vectors(c, pose, force_now_n=10.0)[0]
     np.testing.assert_allclose(v[:5], [0.01, -0.005, 0.002, 0.1, 2.0], rtol=1e-6)
     np.testing.assert_allclose(v[5:9], pose, rtol=1e-6)
-    np.testing.assert_allclose(v[9:], gripper_frame_motion(0.01, -0.005, 0.002, 0.7), rtol=1e-5)
+    np.testing.assert_allclose(v[9:], gripper_frame_motion([0.01, -0.005, 0.002], 0.7), rtol=1e-5)
 
 
 def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
@@ -78,7 +78,7 @@ def test_random_search_and_cem_find_a_known_optimum():
     assert rs.probability > 0.8 and cem.probability >= rs.probability - 0.05
     error = np.abs(cem.action - np.array([0.01, 0.0, -0.02, 0.0, 9.0]))
     assert np.all(error <= [0.004, 0.004, 0.004, 0.2, 2.0]), error
-    assert np.all(cem.action >= ActionRanges().low) and np.all(cem.action <= ActionRanges().high)
+    assert np.all(cem.action >= paper_ranges().low) and np.all(cem.action <= paper_ranges().high)
 
 
 def test_min_force_search_on_the_model_picks_less_force():

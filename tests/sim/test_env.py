@@ -10,7 +10,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import regrasp.sim  # noqa: F401  (registers regrasp/Regrasp-v0)
-from regrasp.sim.env import OBS_KEYS, RegraspEnv
+from regrasp.fields import OBSERVATION_KEYS as OBS_KEYS
+from regrasp.sim.env import RegraspEnv
 
 ACTION = np.array([0.005, -0.004, -0.003, 0.1, 12.0, 0.0], dtype=np.float32)
 LIFT = np.array([0.0, 0.0, 0.0, 0.0, 20.0, 1.0], dtype=np.float32)
@@ -48,7 +49,7 @@ def test_gymnasium_check_env(env):
 
 
 def test_observations_match_spec_vary_and_do_not_share_memory(env):
-    obs0, info = env.reset(seed=1, options={"object": "cup"})
+    obs0, info = env.reset(seed=2, options={"object": "cup"})
     _assert_obs_valid(env, obs0)
     assert info["object"] == "cup"
     assert obs0["force"][0] == 0.0  # starts with open fingers
@@ -111,7 +112,6 @@ def test_same_seed_same_trajectory(env):
         ([0, 0, 0, 0, 3.0, 0], "force_n = 3 is outside"),
         ([0, 0, 0, 0, float("nan"), 0], "finite"),
         ([0, 0, 0, 0, 10], "shape"),
-        ([0, 0, -0.02, 0, 10, 0], "outside the workspace"),
     ],
 )
 def test_bad_actions_raise_and_leave_state_unchanged(env, action, match):
@@ -120,6 +120,35 @@ def test_bad_actions_raise_and_leave_state_unchanged(env, action, match):
     with pytest.raises(ValueError, match=match):
         env.step(np.asarray(action, dtype=np.float32))
     np.testing.assert_array_equal(env.unwrapped.world.get_state()["physics"], before)
+
+
+def test_a_motion_into_the_table_is_cut_as_in_evaluation(env):
+    """The env runs the evaluation's regrasp step: the pads stop at the workspace's floor."""
+    env.reset(seed=3, options={"object": "cup", "gripper_pose": (0.0, 0.0, 0.025, 0.0)})
+    z_min = env.unwrapped.world.config.workspace.z_range_m[0]
+    _, _, _, _, info = env.step(np.array([0, 0, -0.02, 0, 10, 0], np.float32))
+    assert info["motion"][2] == pytest.approx(z_min - 0.025, abs=2e-6)
+    assert env.unwrapped.world.commanded_pose()[2] >= z_min
+
+
+@pytest.mark.parametrize("force", [25.0000005, 3.9999995])
+def test_a_force_within_the_tolerance_is_cut_to_the_range(env, force):
+    env.reset(seed=3, options={"object": "cup", "gripper_pose": (0.0, 0.0, 0.025, 0.0)})
+    _, _, _, _, info = env.step(np.array([0, 0, 0, 0, force, 0], np.float64))
+    assert info["force_n"] == float(np.clip(force, 4.0, 25.0))
+
+
+def test_default_start_is_the_evaluations(env):
+    """Without options the object is placed and the gripper posed as an evaluation does:
+    the same random stream gives the same first pose as regrasp.sim.episode."""
+    from regrasp.sim.episode import first_grasp_pose, fit_cylinder_now, place_object
+
+    obs, _ = env.reset(seed=4, options={"object": "cup"})
+    world = env.unwrapped.world
+    rng = np.random.default_rng(4)  # what gymnasium seeds np_random with
+    place_object(world, "cup", rng)
+    pose = first_grasp_pose(fit_cylinder_now(world, rng), rng, world.config)
+    np.testing.assert_allclose(obs["pose"], pose, atol=3e-3)  # servo error only
 
 
 def test_unknown_reset_option_is_an_error(env):

@@ -14,9 +14,10 @@ from pathlib import Path
 import pytest
 import torch
 
-from regrasp.train.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
+from regrasp.model.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
+from regrasp.train.config import TRAIN_PRESETS
 from regrasp.train.crossval import crossval
-from regrasp.train.loop import TRAIN_PRESETS, train
+from regrasp.train.loop import train
 
 CFG = replace(TRAIN_PRESETS["tiny"], iterations=12, eval_every=6, checkpoint_every=6)
 
@@ -41,6 +42,30 @@ def test_outputs_and_metrics(trained):
     assert rows[-1].split(",")[3] != ""  # validation accuracy logged at the end
 
 
+def test_splits_and_the_worlds_config_travel_with_the_model(trained, small_dataset):
+    """splits.json names every trial once (the analyses read it back); the checkpoint carries
+    the simulation config of the data's collection.json."""
+    import numpy as np
+
+    from regrasp.data.dataset import GraspDataset
+    from regrasp.data.splits import SPLIT_NAMES, load_split
+    from regrasp.model.checkpoint import sim_config_of
+    from regrasp.sim.config import SimConfig
+
+    out, metrics = trained
+    saved = json.loads((out / "splits.json").read_text())
+    keys = [set(saved["trial_keys"][name]) for name in SPLIT_NAMES]
+    everything = GraspDataset(small_dataset)
+    assert set().union(*keys) == set(everything.trial_keys().tolist())
+    assert sum(map(len, keys)) == len(set().union(*keys))  # disjoint
+    val = load_split(out, "val", everything)
+    assert len(val) == metrics["n_val"]
+    assert set(np.unique(val.trial_keys())) == keys[SPLIT_NAMES.index("val")]
+    collected = json.loads((small_dataset / "collection.json").read_text())
+    sim = sim_config_of(load_checkpoint(out))
+    assert sim == SimConfig.from_dict(collected["collect_config"]["sim"]) == SimConfig()
+
+
 def test_checkpoint_round_trip_keeps_calibration_and_outputs(trained, small_dataset):
     out, metrics = trained
     ckpt = load_checkpoint(out)
@@ -60,7 +85,7 @@ def test_resume_continues_exactly(small_dataset, tmp_path, trained):
     assert train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False,
                  stop_after=5) == {}  # fmt: skip
     assert load_checkpoint(out)["iteration"] == 5
-    with pytest.raises(FileExistsError, match="--resume"):
+    with pytest.raises(ValueError, match="resume is needed"):
         train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False)
     train(small_dataset, out, "tactile_vision", "tiny", CFG, resume=True, progress=False)
     a = load_checkpoint(out)["model"]
@@ -130,7 +155,7 @@ def test_crossval_writes_table1_with_the_papers_numbers(small_dataset, tmp_path)
 
 
 def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
-    from regrasp.train.loop import CachedExamples, _maybe_cached, example_mib
+    from regrasp.train.batching import CachedExamples, example_mib, maybe_cached
 
     cfg = replace(CFG, iterations=4, num_workers=2)
     train(small_dataset, tmp_path / "stream", "tactile", "tiny", cfg, progress=False)
@@ -145,8 +170,8 @@ def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
     ds = GraspDataset(small_dataset)
     mib = example_mib(ds)
     assert 18 * 0.2 < mib < 18 * 0.4  # ~280 KiB per decoded example
-    data, workers = _maybe_cached(ds, replace(cfg, cache_mib=int(mib) + 1))
+    data, workers = maybe_cached(ds, int(mib) + 1, cfg.num_workers)
     assert isinstance(data, CachedExamples) and workers == 0
     assert data[3] is data[3]  # decoded once
-    data, workers = _maybe_cached(ds, replace(cfg, cache_mib=int(mib) - 1))  # too big: stream
+    data, workers = maybe_cached(ds, int(mib) - 1, cfg.num_workers)  # too big: stream
     assert data is ds and workers == 2

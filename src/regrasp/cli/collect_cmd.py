@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import time
+from functools import partial
 from pathlib import Path
 
 from regrasp.collect.protocol import CollectConfig, OnPolicyConfig
 from regrasp.collect.workers import BACKENDS, collect
+from regrasp.errors import ConfigError
 from regrasp.sim.objects import load_object_set
 
 
@@ -38,22 +40,24 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     if args.shard_trials < 1:
-        raise ValueError(f"--shard-trials must be at least 1, got {args.shard_trials}")
+        raise ConfigError("shard_trials", f"must be at least 1, got {args.shard_trials}")
     objects = load_object_set(args.objects)
-    on_policy = None
+    on_policy, factory = None, None
     if args.policy is not None:
-        from regrasp.collect.workers import checkpoint_sha256
-        from regrasp.train.checkpoint import load_checkpoint
+        from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
+        from regrasp.policy.build import on_policy as on_policy_policy
 
         load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
         on_policy = OnPolicyConfig(checkpoint=str(args.policy), exploration=args.exploration,
                                    checkpoint_sha256=checkpoint_sha256(args.policy))  # fmt: skip
+        factory = partial(on_policy_policy, on_policy.checkpoint, on_policy.checkpoint_sha256,
+                          on_policy.threshold)  # fmt: skip
     cfg = CollectConfig(objects=str(args.objects), seed=args.seed,
                         shard_trials=args.shard_trials, on_policy=on_policy)  # fmt: skip
     start = time.perf_counter()
     added = collect(objects, args.trials, args.out, cfg, workers=args.workers,
                     backend=args.backend, address=args.address,
-                    progress=not args.no_progress)  # fmt: skip
+                    progress=not args.no_progress, policy_factory=factory)  # fmt: skip
     wall = time.perf_counter() - start
     if added.trials == 0:
         print(f"{args.out}: already holds all {args.trials} trials")

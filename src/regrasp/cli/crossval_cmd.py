@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.errors import ConfigError
 from regrasp.model.config import PRESETS, VARIANTS
 
 
@@ -28,11 +29,11 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from regrasp.train.config import train_config
     from regrasp.train.crossval import DEFAULT_VARIANTS, crossval
-    from regrasp.train.loop import train_config
 
     if args.folds < 2:
-        raise ValueError(f"--folds must be at least 2, got {args.folds}")
+        raise ConfigError("folds", f"must be at least 2, got {args.folds}")
     cfg = train_config(args.preset, args.iterations, args.seed, args.workers)
     variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
     crossval(args.data, args.out, args.preset, cfg, args.folds, variants,

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from regrasp.data.summary import format_summary, render_grid, summarize
+from regrasp.errors import ConfigError
 
 
 def add_parser(sub) -> None:
@@ -31,6 +32,6 @@ def run_info(args) -> int:
 
 def run_show(args) -> int:
     if args.n < 1:
-        raise ValueError(f"--n must be at least 1, got {args.n}")
+        raise ConfigError("n", f"must be at least 1, got {args.n}")
     print(f"wrote {render_grid(args.dir, args.out, args.n, args.seed)}")
     return 0

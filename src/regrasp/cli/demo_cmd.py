@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from regrasp.evaluate.demo import SCALES
+from regrasp.pipeline.demo import SCALES
 
 
 def add_parser(sub) -> None:
@@ -22,7 +22,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from regrasp.evaluate.demo import run_demo
+    from regrasp.pipeline.demo import run_demo
 
     page = run_demo(args.out, args.scale, progress=not args.no_progress)
     print(f"wrote {page} and {page.with_suffix('.md')}")

@@ -5,8 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from regrasp.errors import ConfigError
 from regrasp.plan.objectives import OBJECTIVES
-from regrasp.policy.build import POLICIES
+from regrasp.policy.build import POLICIES, SEARCHES
 
 
 def add_policy_arguments(p, required: bool = False) -> None:
@@ -15,7 +16,7 @@ def add_policy_arguments(p, required: bool = False) -> None:
                    choices=POLICIES)  # fmt: skip
     p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
     p.add_argument("--objective", default="max_success", choices=OBJECTIVES)
-    p.add_argument("--search", default="random", choices=["random", "cem"])
+    p.add_argument("--search", default="random", choices=SEARCHES)
     p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
     p.add_argument(
         "--touch-first",
@@ -39,8 +40,31 @@ def add_parser(sub) -> None:
     p.add_argument("--trials", type=int, default=10, help="per object (10)")
     p.add_argument("--max-regrasps", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--sim-config",
+        default=None,
+        metavar="FILE.json",
+        help="the world to evaluate in (a SimConfig as JSON, e.g. a dataset's collection.json); "
+        "default: the world the model's data was collected in, else the default world",
+    )
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(run=run)
+
+
+def sim_config_from_file(path: str | None):
+    """A SimConfig from a JSON file: a SimConfig dict or a dataset's collection.json."""
+    if path is None:
+        return None
+    from regrasp.sim.config import SimConfig
+
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{p}: no such simulation config")
+    try:
+        d = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise ConfigError("sim_config", f"{p} is not valid JSON ({exc})") from exc
+    return SimConfig.from_dict(d.get("collect_config", {}).get("sim", d))
 
 
 def run(args) -> int:
@@ -51,7 +75,8 @@ def run(args) -> int:
     objects = load_object_set(args.objects)
     policy = policy_from_args(args)
     result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
-                      args.max_regrasps, progress=not args.no_progress)  # fmt: skip
+                      args.max_regrasps, progress=not args.no_progress,
+                      sim=sim_config_from_file(args.sim_config))  # fmt: skip
     config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()
               if k != "run"}  # fmt: skip
     fileio.write_text(args.out / "config.json", json.dumps(config, indent=2))

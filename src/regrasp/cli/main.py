@@ -21,9 +21,7 @@ from regrasp.cli import (
     sim_demo,
     train_cmd,
 )
-from regrasp.data.shards import DatasetError
-from regrasp.sim.objects import ObjectSpecError
-from regrasp.train.checkpoint import CheckpointError
+from regrasp.errors import ConfigError, RegraspError
 
 COMMANDS = (
     objects_cmd,
@@ -51,22 +49,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _flag(parser: argparse.ArgumentParser, command: str, param: str) -> str:
+    """The command-line spelling of a library parameter (``trials`` -> ``--trials``) when the
+    command has that option, else the parameter's own name."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for action in sub.choices[command]._actions:
+        if action.dest == param:
+            return max(action.option_strings, key=len) if action.option_strings else param
+    return param
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Expected failures (bad input, unusable files; ``RegraspError`` and missing or existing
+    files) are reported in one line with exit status 2; anything else is a bug and raises."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (
-        ObjectSpecError,
-        DatasetError,
-        CheckpointError,
-        KeyError,
-        ValueError,
-        FileNotFoundError,
-        FileExistsError,
-    ) as exc:
-        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"regrasp {args.command}: error: {message}", file=sys.stderr)
-        return 2
+    except ConfigError as exc:
+        flag = _flag(parser, args.command, exc.param)
+        print(f"regrasp {args.command}: error: {flag} {exc.problem}", file=sys.stderr)
+    except (RegraspError, FileNotFoundError, FileExistsError) as exc:
+        print(f"regrasp {args.command}: error: {exc}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

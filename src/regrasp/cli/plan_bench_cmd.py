@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from regrasp.errors import ConfigError
 from regrasp.model.config import PRESETS
 
 
@@ -20,7 +21,7 @@ def run(args) -> int:
     from regrasp.plan.bench import format_result, plan_bench
 
     if args.candidates < 1:
-        raise ValueError(f"--candidates must be at least 1, got {args.candidates}")
+        raise ConfigError("candidates", f"must be at least 1, got {args.candidates}")
     results = [plan_bench(p, args.candidates, args.repeats) for p in args.preset]
     for r in results:
         print(json.dumps(r) if args.json else format_result(r))

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from regrasp.cli.evaluate_cmd import add_policy_arguments, policy_from_args
+from regrasp.errors import ConfigError
 
 
 def add_parser(sub) -> None:
@@ -30,7 +31,7 @@ def run(args) -> int:
     from regrasp.sim.objects import load_object_set
 
     if args.out.suffix.lower() not in FORMATS:
-        raise ValueError(f"--out must end in {' or '.join(FORMATS)}, got {args.out}")
+        raise ConfigError("out", f"must end in {' or '.join(FORMATS)}, got {args.out}")
     objects = load_object_set(args.objects)
     objects.get(args.object)
     policy = policy_from_args(args)

@@ -12,7 +12,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from regrasp.evaluate.report import write_report
+    from regrasp.pipeline.report import write_report
 
     md, page = write_report(args.run_dir)
     print(f"wrote {md} and {page}")

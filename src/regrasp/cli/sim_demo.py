@@ -10,9 +10,12 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from regrasp import fields as F
 from regrasp import fileio
+from regrasp.errors import ConfigError
 from regrasp.sim.config import CALIBRATIONS, SimConfig, with_tactile_resolution
-from regrasp.sim.montage import montage, tactile_difference
+from regrasp.sim.episode import grasp_height_range_m
+from regrasp.sim.montage import montage, tactile_change
 from regrasp.sim.objects import load_object_set
 from regrasp.sim.world import World
 
@@ -50,12 +53,12 @@ def _config(args) -> SimConfig:
     try:
         h, w = (int(v) for v in args.tactile_size.lower().split("x"))
     except ValueError:
-        raise ValueError(
-            f"--tactile-size must look like 120x160, got {args.tactile_size!r}"
+        raise ConfigError(
+            "tactile_size", f"must look like 120x160, got {args.tactile_size!r}"
         ) from None
     cals = list(args.calibration)
     if len(cals) not in (1, 2):
-        raise ValueError("--calibration takes one name (both sensors) or two (left, right)")
+        raise ConfigError("calibration", "takes one name (both sensors) or two (left, right)")
     left, right = (cals * 2)[:2]
     cfg = with_tactile_resolution(SimConfig(), h, w)
     cfg = replace(
@@ -81,31 +84,31 @@ def run(args) -> int:
     world = World(objects, config)
     world.check_force(args.force)
     if not 0.0 < args.height_frac <= 1.0:
-        raise ValueError(f"--height-frac must be in (0, 1], got {args.height_frac}")
+        raise ConfigError("height_frac", f"must be in (0, 1], got {args.height_frac}")
     args.out.mkdir(parents=True, exist_ok=True)
     world.reset(spec.name, (0.0, 0.0, 0.0))
     p = world.object_position()
     top = p[2] + spec.half_extents_m()[2]
-    z = float(np.clip(top * args.height_frac, 0.01, max(0.01, top - 0.005)))
+    z = float(np.clip(top * args.height_frac, *grasp_height_range_m(top, config, False)))
     world.move_to([p[0], p[1], z, math.radians(args.yaw_deg)])
     grip = world.close(args.force)
     obs = world.observe()
     held = world.lift_and_hold()
     lifted = world.observe()
-    _save_png(args.out / "front.png", obs["rgb"], scale=2)
-    for side in ("left", "right"):
-        _save_png(args.out / f"tactile_{side}.png", obs[f"tactile_{side}"])
-        _save_png(args.out / f"tactile_{side}_background.png", obs[f"tactile_{side}_background"])
-        diff = tactile_difference(obs[f"tactile_{side}"], obs[f"tactile_{side}_background"])
-        _save_png(args.out / f"tactile_{side}_diff.png", diff)
+    _save_png(args.out / "front.png", obs[F.RGB], scale=2)
+    for side in F.SIDES:
+        image, background = F.state_images(obs, side)
+        _save_png(args.out / f"{F.TACTILE[side]}.png", image)
+        _save_png(args.out / f"{F.TACTILE_BACKGROUND[side]}.png", background)
+        _save_png(args.out / f"{F.TACTILE[side]}_diff.png", tactile_change(image, background))
     _save_png(args.out / "grasp.png", montage(obs))
     _save_png(args.out / "lifted.png", montage(lifted))
     summary = {
         "object": asdict(spec) | {"mesh_path": str(spec.mesh_path) if spec.mesh_path else None},
-        "grasp_pose": [float(v) for v in obs["pose"]],
+        "grasp_pose": [float(v) for v in obs[F.POSE]],
         "force_command_n": args.force,
         "pad_force_n": [grip.force_left_n, grip.force_right_n],
-        "contact_fraction": [world.contact_fraction(s) for s in ("left", "right")],
+        "contact_fraction": [world.contact_fraction(s) for s in F.SIDES],
         "held_after_4s": held,
         "config": config.to_dict(),
     }

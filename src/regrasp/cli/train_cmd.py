@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.errors import ConfigError
 from regrasp.model.config import PRESETS, VARIANTS
 
 
@@ -42,11 +43,12 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from regrasp.train.loop import train, train_config
+    from regrasp.train.config import train_config
+    from regrasp.train.loop import train
 
     cfg = train_config(args.preset, args.iterations, args.seed, args.workers, args.cache_mib)
     if (args.folds is None) != (args.fold is None):
-        raise ValueError("--folds and --fold go together")
+        raise ConfigError("folds", "and --fold go together")
     m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,
               args.pretrained, args.resume, progress=not args.no_progress,
               stop_after=args.stop_after)  # fmt: skip

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from regrasp.fields import tactile_difference
+
 PIXEL_CHANGE = 12  # summed over R, G and B (0-765): well above rounding, below faint contact
 MIN_AREA_FRACTION = 0.005  # 0.5% of the imaged gel, about 1.3 mm^2
 
 
 def contact_fraction(image: np.ndarray, background: np.ndarray) -> float:
     """Fraction of pixels that differ visibly from the pre-contact frame."""
-    diff = np.abs(image.astype(np.int16) - background.astype(np.int16)).sum(axis=-1)
+    diff = np.abs(tactile_difference(image, background)).sum(axis=-1)
     return float((diff > PIXEL_CHANGE).mean())
 
 

@@ -11,19 +11,31 @@ from __future__ import annotations
 import json
 import multiprocessing
 import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from regrasp import fields as F
 from regrasp import fileio
-from regrasp.collect.protocol import CollectConfig, OnPolicyConfig, run_trial
+from regrasp.collect.protocol import CollectConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
-from regrasp.data.shards import DatasetError, list_shards, read_index, shard_name, write_shard
+from regrasp.data.shards import (
+    COLLECTION_FILE,
+    DatasetError,
+    list_shards,
+    read_index,
+    shard_name,
+    write_shard,
+)
+from regrasp.errors import ConfigError
 from regrasp.sim.objects import ObjectSet
 
-COLLECTION_FILE = "collection.json"
 BACKENDS = ("local", "ray")
+# Builds the on-policy collection's policy in each worker (picklable: a module-level function
+# or a functools.partial of one); the policy's ``act(observation, rng)`` chooses the regrasp.
+PolicyFactory = Callable[[], Any]
 
 
 @dataclass
@@ -66,7 +78,7 @@ def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int
             if old.get(key) != meta[key]:
                 raise DatasetError(
                     f"{out} was collected with a different {key.replace('_', ' ')}; "
-                    "resume with the same options, or choose a new --out"
+                    "resume with the same settings, or collect into a new folder"
                 )
     else:
         fileio.write_text(path, json.dumps(meta, indent=2))
@@ -74,7 +86,7 @@ def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int
         stale.unlink()
     done: set[int] = set()
     for shard in list_shards(out):
-        ids = read_index(shard)["trial_id"]
+        ids = read_index(shard)[F.TRIAL_ID]
         dup = done.intersection(ids.tolist())
         if dup:
             raise DatasetError(f"{shard}: trial ids {sorted(dup)[:5]} are also in another shard")
@@ -95,45 +107,17 @@ def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[i
     return chunks
 
 
-def checkpoint_sha256(path: str | Path) -> str:
-    import hashlib
-
-    path = Path(path)
-    if path.is_dir():
-        path = path / "checkpoint.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such checkpoint (--policy needs a trained model)")
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def load_policy(on_policy: OnPolicyConfig):
-    """The learned max_success policy of an on-policy collection, checked against the hash
-    the collection was started with."""
-    import torch
-
-    from regrasp.policy.build import build_policy
-
-    if checkpoint_sha256(on_policy.checkpoint) != on_policy.checkpoint_sha256:
-        raise DatasetError(f"{on_policy.checkpoint} changed since this collection started")
-    torch.set_num_threads(1)  # one core per worker, as the simulation
-    return build_policy("learned", on_policy.checkpoint, "max_success", "random",
-                        on_policy.threshold)  # fmt: skip
-
-
 class Collector:
     """Holds one World and turns chunks of trial ids into shards. One per worker."""
 
-    def __init__(self, objects: ObjectSet, cfg: CollectConfig, out: str):
+    def __init__(self, objects: ObjectSet, cfg: CollectConfig, out: str,
+                 policy_factory: PolicyFactory | None = None):  # fmt: skip
         import regrasp  # noqa: F401  (MUJOCO_GL before MuJoCo, in a fresh worker process)
         from regrasp.sim.world import World
 
         self.cfg, self.out = cfg, Path(out)
         self.world = World(objects, cfg.sim)
-        self.policy = None if cfg.on_policy is None else load_policy(cfg.on_policy)
+        self.policy = None if cfg.on_policy is None else policy_factory()
         self.attrs = {"collect_config": cfg.to_dict(), "objects_sha256": objects.content_sha256,
                       "objects_source": objects.source}  # fmt: skip
 
@@ -149,7 +133,7 @@ class Collector:
             summary.successes += int(result.success)
             summary.fallen += int(result.fallen)
             ex = result.examples[0]
-            summary.label_agree += int(ex["label_sim"] == ex["label_tactile"])
+            summary.label_agree += int(ex[F.LABEL_SIM] == ex[F.LABEL_TACTILE])
         t_write = time.perf_counter()
         path = self.out / shard_name(trial_ids[0], len(trial_ids))
         summary.bytes = write_shard(path, examples, {**self.attrs, "trial_ids": trial_ids})
@@ -164,9 +148,10 @@ class Collector:
 _COLLECTOR: Collector | None = None
 
 
-def _pool_init(objects: ObjectSet, cfg: CollectConfig, out: str) -> None:
+def _pool_init(objects: ObjectSet, cfg: CollectConfig, out: str,
+               policy_factory: PolicyFactory | None) -> None:  # fmt: skip
     global _COLLECTOR
-    _COLLECTOR = Collector(objects, cfg, out)
+    _COLLECTOR = Collector(objects, cfg, out, policy_factory)
 
 
 def _pool_run(trial_ids: list[int]) -> ChunkSummary:
@@ -175,23 +160,26 @@ def _pool_run(trial_ids: list[int]) -> ChunkSummary:
 
 
 def run_local(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
-              workers: int) -> Iterator[ChunkSummary]:  # fmt: skip
+              workers: int, policy_factory: PolicyFactory | None = None
+              ) -> Iterator[ChunkSummary]:  # fmt: skip
     """Embedded (workers=1, no extra process) or a pool of spawned worker processes."""
     if workers <= 1:
-        collector = Collector(objects, cfg, str(out))
+        collector = Collector(objects, cfg, str(out), policy_factory)
         for chunk in chunks:
             yield collector.run(chunk)
         return
     ctx = multiprocessing.get_context("spawn")  # EGL and JAX do not survive fork
+    init = (objects, cfg, str(out), policy_factory)
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_pool_init,
-                             initargs=(objects, cfg, str(out))) as pool:  # fmt: skip
+                             initargs=init) as pool:  # fmt: skip
         futures = [pool.submit(_pool_run, chunk) for chunk in chunks]
         for future in as_completed(futures):
             yield future.result()
 
 
 def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
-            workers: int, address: str | None) -> Iterator[ChunkSummary]:  # fmt: skip
+            workers: int, address: str | None,
+            policy_factory: PolicyFactory | None = None) -> Iterator[ChunkSummary]:  # fmt: skip
     """One Ray actor per worker, each with its own World; chunks are handed out as they free."""
     import ray
     from ray.util import ActorPool
@@ -202,7 +190,8 @@ def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out
         ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
     try:
         actor_cls = ray.remote(num_cpus=1)(Collector)
-        actors = [actor_cls.remote(objects, cfg, str(out.resolve())) for _ in range(workers)]
+        actors = [actor_cls.remote(objects, cfg, str(out.resolve()), policy_factory)
+                  for _ in range(workers)]  # fmt: skip
         pool = ActorPool(actors)
         yield from pool.map_unordered(lambda actor, chunk: actor.run.remote(chunk), chunks)
     finally:
@@ -211,26 +200,30 @@ def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out
 
 
 def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, workers: int = 1,
-            backend: str = "local", address: str | None = None,
-            progress: bool = True) -> ChunkSummary:  # fmt: skip
-    """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added."""
+            backend: str = "local", address: str | None = None, progress: bool = True,
+            policy_factory: PolicyFactory | None = None) -> ChunkSummary:  # fmt: skip
+    """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added. An
+    on-policy collection (``cfg.on_policy``) needs ``policy_factory``."""
     if n_trials < 1:
-        raise ValueError(f"--trials must be at least 1, got {n_trials}")
+        raise ConfigError("trials", f"must be at least 1, got {n_trials}")
     if workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {workers}")
+        raise ConfigError("workers", f"must be at least 1, got {workers}")
     if backend not in BACKENDS:
-        raise ValueError(f"--backend must be one of {BACKENDS}, got {backend!r}")
+        raise ConfigError("backend", f"must be one of {BACKENDS}, got {backend!r}")
     if address and backend != "ray":
-        raise ValueError("--address needs --backend ray")
+        raise ConfigError("address", "needs the ray backend")
+    if (cfg.on_policy is None) != (policy_factory is None):
+        raise ConfigError("policy_factory", "is needed exactly when collecting on-policy")
     done = prepare_output(out, cfg, objects)
     chunks = plan_chunks(done, n_trials, cfg.shard_trials)
     total = ChunkSummary()
     if not chunks:
         return total
     if backend == "ray":
-        results: Iterable[ChunkSummary] = run_ray(chunks, objects, cfg, out, workers, address)
+        results: Iterable[ChunkSummary] = run_ray(chunks, objects, cfg, out, workers, address,
+                                                  policy_factory)  # fmt: skip
     else:
-        results = run_local(chunks, objects, cfg, out, workers)
+        results = run_local(chunks, objects, cfg, out, workers, policy_factory)
     from tqdm import tqdm
 
     todo = sum(map(len, chunks))

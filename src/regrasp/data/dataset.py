@@ -1,4 +1,4 @@
-"""A lazy PyTorch Dataset over the shards, filters by kind and object, K-fold splits by object.
+"""A lazy PyTorch Dataset over the shards of one folder or several, filtered by kind and object.
 
 Each DataLoader worker opens its own file handles on first use (HDF5 handles must not cross
 a fork); images stay uint8 until the model converts them.
@@ -14,8 +14,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from regrasp import fields as F
 from regrasp.data.schema import IMAGE_FIELDS, KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
+from regrasp.errors import ConfigError
 
 
 def action_vector(action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray) -> np.ndarray:
@@ -43,15 +45,15 @@ class GraspDataset(torch.utils.data.Dataset):
     or the tactile detector's (``label_tactile``) outcome."""
 
     def __init__(self, root: str | Path | Iterable[str | Path], kinds: Iterable[str] = KINDS,
-                 objects: Iterable[str] | None = None, label: str = "label_sim"):  # fmt: skip
+                 objects: Iterable[str] | None = None, label: str = F.LABEL_SIM):  # fmt: skip
         self.roots = dataset_roots(root)
         self.root = self.roots[0]
         self.kinds = tuple(kinds)
         unknown = set(self.kinds) - set(KINDS)
         if unknown:
-            raise ValueError(f"unknown example kind(s) {sorted(unknown)}; known: {KINDS}")
-        if label not in ("label_sim", "label_tactile"):
-            raise ValueError(f"label must be label_sim or label_tactile, got {label!r}")
+            raise ConfigError("kinds", f"has unknown kind(s) {sorted(unknown)}; known: {KINDS}")
+        if label not in F.LABELS:
+            raise ConfigError("label", f"must be one of {F.LABELS}, got {label!r}")
         self.label = label
         self.shards, shard_root = [], []
         for k, r in enumerate(self.roots):
@@ -65,12 +67,12 @@ class GraspDataset(torch.utils.data.Dataset):
         rows, names, labels = [], [], []
         for s, shard in enumerate(self.shards):
             idx = read_index(shard)
-            keep = np.isin(idx["kind"], self.kinds)
+            keep = np.isin(idx[F.KIND], self.kinds)
             if wanted is not None:
-                keep &= np.isin(idx["object_name"], list(wanted))
+                keep &= np.isin(idx[F.OBJECT_NAME], list(wanted))
             for r in np.nonzero(keep)[0]:
                 rows.append((s, int(r)))
-            names.extend(idx["object_name"][keep].tolist())
+            names.extend(idx[F.OBJECT_NAME][keep].tolist())
             labels.extend(idx[label][keep].tolist())
         self._rows = rows
         self.object_names = np.array(names)
@@ -92,24 +94,22 @@ class GraspDataset(torch.utils.data.Dataset):
         s, r = self._rows[i]
         f = self._file(s)
         item: dict[str, Any] = {name: torch.from_numpy(f[name][r]) for name in IMAGE_FIELDS}
-        pose, action, frame = f["pose"][r], f["action"][r], f["action_gripper_frame"][r]
-        item.update(
-            pose=torch.from_numpy(pose),
-            action=torch.from_numpy(action),
-            action_gripper_frame=torch.from_numpy(frame),
-            action_vector=torch.from_numpy(action_vector(action, pose, frame)),
-            force_before=torch.tensor(float(f["force_before"][r])),
-            force_after=torch.tensor(float(f["force_after"][r])),
-            label=torch.tensor(float(f[self.label][r])),
-            kind=f["kind"][r].decode(),
-            object_name=f["object_name"][r].decode(),
-            trial_id=int(f["trial_id"][r]),
-        )
+        pose, action, frame = f[F.POSE][r], f[F.ACTION][r], f[F.ACTION_GRIPPER_FRAME][r]
+        item[F.POSE] = torch.from_numpy(pose)
+        item[F.ACTION] = torch.from_numpy(action)
+        item[F.ACTION_GRIPPER_FRAME] = torch.from_numpy(frame)
+        item[F.ACTION_VECTOR] = torch.from_numpy(action_vector(action, pose, frame))
+        for name in (F.FORCE_BEFORE, F.FORCE_AFTER):
+            item[name] = torch.tensor(float(f[name][r]))
+        item[F.LABEL] = torch.tensor(float(f[self.label][r]))
+        item[F.KIND] = f[F.KIND][r].decode()
+        item[F.OBJECT_NAME] = f[F.OBJECT_NAME][r].decode()
+        item[F.TRIAL_ID] = int(f[F.TRIAL_ID][r])
         return item
 
     def trial_keys(self) -> np.ndarray:
         """A trial identifier unique across the folders: folder index * 2**32 + trial id."""
-        ids = self.vectors("trial_id").astype(np.int64)
+        ids = self.vectors(F.TRIAL_ID).astype(np.int64)
         roots = np.array([self._shard_root[s] for s, _ in self._rows], dtype=np.int64)
         return roots * (1 << 32) + ids
 
@@ -140,25 +140,3 @@ class GraspDataset(torch.utils.data.Dataset):
         for f in self._files.values():
             f.close()
         self._files = {}
-
-
-def object_folds(names: Iterable[str], k: int, seed: int = 0) -> list[list[str]]:
-    """Partition object names into ``k`` folds of near-equal size (the paper's K-fold split by
-    object instance), reproducibly for a seed."""
-    unique = sorted(set(names))
-    if k < 2 or k > len(unique):
-        raise ValueError(f"need 2 <= folds <= number of objects ({len(unique)}), got {k}")
-    order = np.random.default_rng(seed).permutation(len(unique))
-    return [sorted(unique[j] for j in order[i::k]) for i in range(k)]
-
-
-def fold_split(root: str | Path, k: int, fold: int, seed: int = 0,
-               kinds: Iterable[str] = KINDS) -> tuple[GraspDataset, GraspDataset]:  # fmt: skip
-    """(train, test) datasets for fold ``fold`` of ``k``: no object is in both."""
-    if not 0 <= fold < k:
-        raise ValueError(f"fold must be in [0, {k}), got {fold}")
-    everything = GraspDataset(root, kinds)
-    folds = object_folds(everything.object_names.tolist(), k, seed)
-    test_objects = set(folds[fold])
-    train_objects = set(everything.object_names.tolist()) - test_objects
-    return GraspDataset(root, kinds, train_objects), GraspDataset(root, kinds, test_objects)

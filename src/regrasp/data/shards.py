@@ -7,6 +7,7 @@ the next collection run deletes and redoes.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -16,6 +17,7 @@ import h5py
 import numpy as np
 
 import regrasp
+from regrasp import fields as F
 from regrasp.data.schema import (
     ALL_FIELDS,
     IMAGE_FIELDS,
@@ -23,12 +25,14 @@ from regrasp.data.schema import (
     STRING_FIELDS,
     VECTOR_FIELDS,
 )
+from regrasp.errors import RegraspError
 
 SHARD_GLOB = "shard-*.h5"
+COLLECTION_FILE = "collection.json"  # the collection's config, beside its shards
 COMPRESSION = {"compression": "gzip", "compression_opts": 4}
 
 
-class DatasetError(ValueError):
+class DatasetError(RegraspError):
     """A dataset folder or shard that cannot be used; the message names the file."""
 
 
@@ -70,7 +74,8 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
         for name, length in STRING_FIELDS.items():
             values = [str(e[name]).encode("ascii") for e in examples]
             if max(map(len, values)) > length:
-                raise ValueError(f"{name} longer than {length} characters: {max(values, key=len)}")
+                longest = max(values, key=len)
+                raise DatasetError(f"{path}: {name} longer than {length} characters: {longest}")
             f.create_dataset(name, data=np.array(values, dtype=f"S{length}"))
         f.flush()
     with open(tmp, "rb+") as fh:
@@ -114,13 +119,8 @@ def open_shard(path: Path) -> h5py.File:
 def read_index(path: Path) -> dict[str, np.ndarray]:
     """The small per-example fields of a shard (no images), decoded."""
     with open_shard(path) as f:
-        out = {
-            "kind": f["kind"][:].astype(str),
-            "object_name": f["object_name"][:].astype(str),
-            "trial_id": f["trial_id"][:],
-            "label_sim": f["label_sim"][:],
-            "label_tactile": f["label_tactile"][:],
-        }
+        out = {name: f[name][:].astype(str) for name in STRING_FIELDS}
+        out.update({name: f[name][:] for name in (F.TRIAL_ID, *F.LABELS)})
         # Read the last image chunk: a truncated file fails here rather than mid-training.
         try:
             for name in IMAGE_FIELDS:
@@ -128,3 +128,28 @@ def read_index(path: Path) -> dict[str, np.ndarray]:
         except Exception as exc:
             raise DatasetError(f"{path}: corrupt shard ({exc})") from exc
     return out
+
+
+def read_collection(root: Path) -> dict[str, Any]:
+    """A dataset folder's collection metadata (schema, collection config, objects)."""
+    path = Path(root) / COLLECTION_FILE
+    if not path.is_file():
+        raise DatasetError(f"{path}: no collection metadata (a `regrasp collect` folder?)")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"{path}: not valid JSON ({exc})") from exc
+
+
+def dataset_fingerprint(roots: list[Path]) -> str:
+    """Hash of the collection config and the shards' names and sizes of each folder, in order."""
+    h = hashlib.sha256()
+    for k, r in enumerate(roots):
+        if k:
+            h.update(b"\0next folder\0")
+        meta = Path(r) / COLLECTION_FILE
+        if meta.is_file():
+            h.update(meta.read_bytes())
+        for shard in list_shards(Path(r)):
+            h.update(f"{shard.name}:{shard.stat().st_size}".encode())
+    return h.hexdigest()

@@ -10,10 +10,12 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw
 
+from regrasp import fields as F
 from regrasp import fileio
 from regrasp.data.schema import KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
-from regrasp.sim.montage import tactile_difference
+from regrasp.errors import ConfigError
+from regrasp.sim.montage import tactile_change
 
 
 def summarize(root: str | Path) -> dict[str, Any]:
@@ -29,12 +31,12 @@ def summarize(root: str | Path) -> dict[str, Any]:
     n = 0
     for shard in shards:
         idx = read_index(shard)
-        n += len(idx["kind"])
-        kinds.update(idx["kind"].tolist())
-        agree_examples += int((idx["label_sim"] == idx["label_tactile"]).sum())
-        grasp = idx["kind"] == "grasp"
-        for t, name, y, yt in zip(idx["trial_id"][grasp], idx["object_name"][grasp],
-                                  idx["label_sim"][grasp], idx["label_tactile"][grasp],
+        n += len(idx[F.KIND])
+        kinds.update(idx[F.KIND].tolist())
+        agree_examples += int((idx[F.LABEL_SIM] == idx[F.LABEL_TACTILE]).sum())
+        grasp = idx[F.KIND] == "grasp"
+        for t, name, y, yt in zip(idx[F.TRIAL_ID][grasp], idx[F.OBJECT_NAME][grasp],
+                                  idx[F.LABEL_SIM][grasp], idx[F.LABEL_TACTILE][grasp],
                                   strict=True):  # fmt: skip
             trials[int(t)] = (str(name), int(y), int(yt))
     for name, _, _ in trials.values():
@@ -78,7 +80,7 @@ def _pick(root: Path, n: int, seed: int) -> list[tuple[Path, int]]:
     rows = []
     for shard in list_shards(root):
         idx = read_index(shard)
-        rows += [(shard, r, int(y)) for r, y in enumerate(idx["label_sim"])]
+        rows += [(shard, r, int(y)) for r, y in enumerate(idx[F.LABEL_SIM])]
     if not rows:
         raise DatasetError(f"{root}: no finalized shard-*.h5 files")
     rng = np.random.default_rng(seed)
@@ -95,14 +97,12 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
     """PNG grid: per example the front image, both tactile differences, action and label."""
     root, out = Path(root), Path(out)
     if out.suffix.lower() != ".png":
-        raise ValueError(f"--out must be a .png file, got {out}")
+        raise ConfigError("out", f"must be a .png file, got {out}")
     tiles = []
     for shard, r in _pick(root, n, seed):
         with open_shard(shard) as f:
-            ex = {k: f[k][r] for k in ("rgb", "tactile_left", "tactile_right",
-                                       "tactile_left_background", "tactile_right_background",
-                                       "action", "label_sim", "kind", "object_name",
-                                       "force_before", "force_after")}  # fmt: skip
+            ex = {k: f[k][r] for k in (*F.IMAGE_FIELDS, F.ACTION, F.LABEL_SIM, F.KIND,
+                                       F.OBJECT_NAME, F.FORCE_BEFORE, F.FORCE_AFTER)}  # fmt: skip
         tiles.append(_tile(ex))
     cols = min(3, len(tiles))
     rows = math.ceil(len(tiles) / cols)
@@ -117,23 +117,19 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
 
 def _tile(ex: dict[str, Any]) -> Image.Image:
     size = 120
-    front = Image.fromarray(ex["rgb"]).resize((size, size))
-    diffs = [
-        Image.fromarray(
-            tactile_difference(ex[f"tactile_{s}"], ex[f"tactile_{s}_background"])
-        ).resize((size * 4 // 3, size))
-        for s in ("left", "right")
-    ]
+    front = Image.fromarray(ex[F.RGB]).resize((size, size))
+    diffs = [Image.fromarray(tactile_change(*F.state_images(ex, s))).resize((size * 4 // 3, size))
+             for s in F.SIDES]  # fmt: skip
     tile = Image.new("RGB", (size + 2 * (size * 4 // 3) + 12, size + 46), (255, 255, 255))
     x = 2
     for img in [front, *diffs]:
         tile.paste(img, (x, 2))
         x += img.width + 4
-    a = ex["action"]
-    ok = bool(ex["label_sim"])
+    a = ex[F.ACTION]
+    ok = bool(ex[F.LABEL_SIM])
     draw = ImageDraw.Draw(tile)
-    draw.text((4, size + 5), f"{ex['object_name'].decode()}  [{ex['kind'].decode()}]  "
-              f"{ex['force_before']:.1f} -> {ex['force_after']:.1f} N", fill=(0, 0, 0))  # fmt: skip
+    draw.text((4, size + 5), f"{ex[F.OBJECT_NAME].decode()}  [{ex[F.KIND].decode()}]  "
+              f"{ex[F.FORCE_BEFORE]:.1f} -> {ex[F.FORCE_AFTER]:.1f} N", fill=(0, 0, 0))  # fmt: skip
     draw.text((4, size + 19), f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
               f"turn {math.degrees(a[3]):+.0f} deg", fill=(0, 0, 0))  # fmt: skip
     draw.text((4, size + 32), "HELD" if ok else "DROPPED",

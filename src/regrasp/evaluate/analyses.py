@@ -23,52 +23,63 @@ from typing import Any
 
 import numpy as np
 
+from regrasp import fields as F
 from regrasp import fileio
-from regrasp.plan.actions import ActionRanges, action_vectors
-
-PAPER_RANGES = ActionRanges()
+from regrasp.errors import RegraspError
+from regrasp.plan.actions import ActionRanges, action_vectors, paper_ranges
 
 
 def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0):
     """(model, scorer, states): the model and up to ``max_states`` held-out ``grasp`` examples
-    (the state before the regrasp) where both GelSights show contact, each a dataset item."""
+    (the state before the regrasp) where both GelSights show contact, each a dataset item.
+    Held out: the validation split saved with the model (``splits.json``)."""
     from regrasp.collect.labels import tactile_contact
+    from regrasp.data.dataset import GraspDataset
+    from regrasp.data.splits import load_split
+    from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
     from regrasp.plan.scoring import FastScorer
-    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
-    from regrasp.train.loop import TrainConfig, make_splits
 
     model_dir = Path(model_dir)
-    config_path = model_dir / "config.json"
-    if not config_path.is_file():
-        raise FileNotFoundError(f"{config_path}: no training config (a `regrasp train` folder?)")
-    config = json.loads(config_path.read_text())
+    config = _training_config(model_dir)
     model = model_from_checkpoint(load_checkpoint(model_dir))
-    data = [config["data"]] if isinstance(config["data"], str) else config["data"]
-    if not all(Path(d).is_dir() for d in data):
-        raise FileNotFoundError(
-            f"{', '.join(data)}: the dataset {model_dir} was trained on "
-            "is not here (paths are relative to where it was trained)"
-        )
-    train_cfg = TrainConfig(**{**config["train"], "kinds": ("grasp",)})
-    val = make_splits([Path(d) for d in data], train_cfg, config["folds"], config["fold"])[2]
+    data = [Path(d) for d in config["data"]]
+    if not all(d.is_dir() for d in data):
+        raise RegraspError(f"{', '.join(map(str, data))}: the dataset {model_dir} was "
+                           "trained on is not here (paths are relative to where it was "
+                           "trained)")  # fmt: skip
+    grasps = GraspDataset(data, kinds=("grasp",), label=config["train"]["label"])
+    val = load_split(model_dir, "val", grasps)
     states = []
     for r in np.random.default_rng(seed).permutation(len(val)):
         item = val[int(r)]
-        if all(tactile_contact(item[f"tactile_{s}"].numpy(),
-                               item[f"tactile_{s}_background"].numpy())
-               for s in ("left", "right")):  # fmt: skip
+        if all(tactile_contact(*(v.numpy() for v in F.state_images(item, s))) for s in F.SIDES):
             states.append(item)
             if len(states) == max_states:
                 break
     if not states:
-        raise ValueError(f"{model_dir}: no held-out example with contact on both GelSights")
+        raise RegraspError(f"{model_dir}: no held-out example with contact on both GelSights")
     return model, FastScorer(model), states
+
+
+def _training_config(model_dir: Path) -> dict:
+    path = Path(model_dir) / "config.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no training config (a `regrasp train` folder?)")
+    return json.loads(path.read_text())
+
+
+def model_ranges(model_dir: Path) -> ActionRanges:
+    """The action ranges of the world a model's data came from."""
+    from regrasp.model.checkpoint import load_checkpoint, sim_config_of
+
+    sim = sim_config_of(load_checkpoint(model_dir))
+    return paper_ranges() if sim is None else sim.action_ranges()
 
 
 def _sweep(scorer, item: dict, candidates: np.ndarray) -> np.ndarray:
     state = scorer.encode(item)
-    pose = item["pose"].numpy().astype(float)
-    vec = action_vectors(candidates, pose, float(item["force_before"]))
+    pose = item[F.POSE].numpy().astype(float)
+    vec = action_vectors(candidates, pose, float(item[F.FORCE_BEFORE]))
     return scorer.probabilities(state, vec)
 
 
@@ -86,14 +97,9 @@ def height_candidates(dz_m: np.ndarray, force_n: float) -> np.ndarray:
 
 
 def _state_images(ax_row, item: dict, title: str) -> None:
-    from regrasp.sim.montage import tactile_difference
+    from regrasp.sim.montage import state_tiles
 
-    pics = [(item["rgb"].numpy(), "front camera")]
-    for side in ("left", "right"):
-        diff = tactile_difference(item[f"tactile_{side}"].numpy(),
-                                  item[f"tactile_{side}_background"].numpy())  # fmt: skip
-        pics.append((diff, f"GelSight {side} (diff.)"))
-    for ax, (img, label) in zip(ax_row, pics, strict=True):
+    for ax, (img, label) in zip(ax_row, state_tiles(item), strict=True):
         ax.imshow(img)
         ax.set_title(label, fontsize=8)
         ax.set_xticks([])
@@ -102,9 +108,10 @@ def _state_images(ax_row, item: dict, title: str) -> None:
 
 
 def force_sweep(scorer, states: list[dict], out_png: Path,
-                ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+                ranges: ActionRanges | None = None) -> dict:  # fmt: skip
     """``scorer`` and ``states`` as ``held_out_states`` gives them."""
     plt = fileio.pyplot()
+    ranges = ranges or paper_ranges()
     forces = np.linspace(*ranges.force_range_n, 43)
     curves = np.stack([_sweep(scorer, s, force_candidates(forces)) for s in states])
     stable = int(np.argmax(curves.mean(1)))
@@ -116,9 +123,9 @@ def force_sweep(scorer, states: list[dict], out_png: Path,
              (unstable, "unstable contact (largest loss at 25 N)")]  # fmt: skip
     for col, (i, label) in enumerate(picks):
         ax = fig.add_subplot(grid[0, col])
-        outcome = "held" if float(states[i]["label"]) > 0.5 else "dropped"
+        outcome = "held" if float(states[i][F.LABEL]) > 0.5 else "dropped"
         ax.plot(forces, curves[i], lw=2)
-        ax.set_title(f"{label}\n{states[i]['object_name']}, after its regrasp: {outcome}",
+        ax.set_title(f"{label}\n{states[i][F.OBJECT_NAME]}, after its regrasp: {outcome}",
                      fontsize=9)  # fmt: skip
         ax.set_xlabel("grasp force (N), no motion")
         ax.set_ylim(0, 1)
@@ -141,19 +148,20 @@ def force_sweep(scorer, states: list[dict], out_png: Path,
                  "at 25 N than at 4 N)", fontsize=10)  # fmt: skip
     _save(fig, out_png)
     return {"states": len(states), "forces_n": forces.tolist(),
-            "stable": {"object": states[stable]["object_name"], "p": curves[stable].tolist()},
-            "unstable": {"object": states[unstable]["object_name"],
+            "stable": {"object": states[stable][F.OBJECT_NAME], "p": curves[stable].tolist()},
+            "unstable": {"object": states[unstable][F.OBJECT_NAME],
                          "p": curves[unstable].tolist()},
             "median_p": q50.tolist(), "fraction_rising": rising}  # fmt: skip
 
 
 def height_sweep(scorer, states: list[dict], out_png: Path,
-                ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+                ranges: ActionRanges | None = None) -> dict:  # fmt: skip
     """``scorer`` and ``states`` as ``held_out_states`` gives them."""
     plt = fileio.pyplot()
+    ranges = ranges or paper_ranges()
     m = ranges.max_translation_m
     dz = np.linspace(-m, m, 41)
-    curves = np.stack([_sweep(scorer, s, height_candidates(dz, float(s["force_before"])))
+    curves = np.stack([_sweep(scorer, s, height_candidates(dz, float(s[F.FORCE_BEFORE])))
                        for s in states])  # fmt: skip
     fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
     for c in curves[:: max(1, len(curves) // 8)][:8]:
@@ -184,9 +192,10 @@ def read_episodes(paths: list[Path]) -> list[dict]:
 
 
 def action_histograms(episode_files: list[Path], out_png: Path, policy: str,
-                      ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+                      ranges: ActionRanges | None = None) -> dict:  # fmt: skip
     """Histograms of every regrasp executed in the successful episodes."""
     plt = fileio.pyplot()
+    ranges = ranges or paper_ranges()
     episodes = read_episodes(episode_files)
     actions = [a for e in episodes if e["success"] for a in e["actions"]]
     m_cm = ranges.max_translation_m * 100
@@ -222,19 +231,19 @@ def action_histograms(episode_files: list[Path], out_png: Path, policy: str,
 
 
 def move_down(model_dir, out_png: Path, k: int = 3,
-              ranges: ActionRanges = PAPER_RANGES) -> dict:  # fmt: skip
+              ranges: ActionRanges | None = None) -> dict:  # fmt: skip
     """Held-out states with the most and least predicted gain of moving down the full range
     against not moving (force unchanged), for a model without the pose input."""
     plt = fileio.pyplot()
-    from regrasp.train.checkpoint import load_checkpoint
+    from regrasp.model.checkpoint import load_checkpoint
 
     if load_checkpoint(model_dir)["model_config"]["use_pose"]:
-        raise ValueError(f"{model_dir}: the move-down analysis needs a no_pose model (one "
+        raise RegraspError(f"{model_dir}: the move-down analysis needs a no_pose model (one "
                          "that cannot read the height above the table)")  # fmt: skip
     _, scorer, states = held_out_states(model_dir)
-    m = ranges.max_translation_m
+    m = (ranges or model_ranges(model_dir)).max_translation_m
     gain = np.array([np.diff(_sweep(scorer, s, height_candidates(np.array([0.0, -m]),
-                                                                 float(s["force_before"]))))[0]
+                                                                 float(s[F.FORCE_BEFORE]))))[0]
                      for s in states])  # fmt: skip
     order = np.argsort(gain)
     k = min(k, len(states) // 2) or 1
@@ -244,13 +253,13 @@ def move_down(model_dir, out_png: Path, k: int = 3,
     rows = []
     for n, (i, which) in enumerate(picks):
         s = states[i]
-        z_cm = float(s["pose"][2]) * 100
+        z_cm = float(s[F.POSE][2]) * 100
         column = 0 if which == "most" else 3
         cells = axes[n % k, column : column + 3]
-        _state_images(cells, s, f"{which} gain: {gain[i]:+.2f}\n{s['object_name']}, "
+        _state_images(cells, s, f"{which} gain: {gain[i]:+.2f}\n{s[F.OBJECT_NAME]}, "
                                 f"z {z_cm:.1f} cm")  # fmt: skip
-        rows.append({"object": s["object_name"], "gain": float(gain[i]), "z_m": z_cm / 100,
-                     "trial_id": int(s["trial_id"]), "which": which})  # fmt: skip
+        rows.append({"object": s[F.OBJECT_NAME], "gain": float(gain[i]), "z_m": z_cm / 100,
+                     F.TRIAL_ID: int(s[F.TRIAL_ID]), "which": which})  # fmt: skip
     fig.suptitle("Predicted gain in success of moving down 2 cm instead of staying (no_pose "
                  "model, held-out examples): the most (left) and the least (right)",
                  fontsize=10)  # fmt: skip
@@ -270,11 +279,10 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
     """The figures whose inputs are given, into ``out``; returns (and writes) their numbers."""
     out = Path(out)
     if model_dir is None and no_pose_dir is None and not episode_files:
-        raise ValueError("nothing to analyse: give a model, a no_pose model or episodes")
+        raise RegraspError("nothing to analyse: give a model, a no_pose model or episodes")
     for d in (model_dir, no_pose_dir):  # check every input before anything is written
-        if d is not None and not (Path(d) / "config.json").is_file():
-            raise FileNotFoundError(f"{Path(d) / 'config.json'}: no training config (a "
-                                    "`regrasp train` folder?)")  # fmt: skip
+        if d is not None:
+            _training_config(d)
     for f in episode_files or []:
         if not Path(f).is_file():
             raise FileNotFoundError(f"{f}: no episodes (written by `regrasp evaluate`)")
@@ -282,11 +290,13 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
     results: dict[str, Any] = {}
     if model_dir is not None:
         _, scorer, states = held_out_states(model_dir)  # once for both sweeps
-        results["force_sweep"] = force_sweep(scorer, states, out / "force_sweep.png")
-        results["height_sweep"] = height_sweep(scorer, states, out / "height_sweep.png")
+        ranges = model_ranges(model_dir)
+        results["force_sweep"] = force_sweep(scorer, states, out / "force_sweep.png", ranges)
+        results["height_sweep"] = height_sweep(scorer, states, out / "height_sweep.png", ranges)
     if episode_files:
+        ranges = model_ranges(model_dir) if model_dir is not None else None
         results["action_histograms"] = action_histograms(
-            episode_files, out / "action_histograms.png", policy
+            episode_files, out / "action_histograms.png", policy, ranges
         )
     if no_pose_dir is not None:
         results["move_down"] = move_down(no_pose_dir, out / "move_down.png")

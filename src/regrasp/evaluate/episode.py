@@ -1,13 +1,17 @@
-"""One evaluation episode: place the object, let the policy regrasp until it lifts."""
+"""One evaluation episode: place the object, let the policy regrasp until it lifts.
+
+Placement and each regrasp are ``regrasp.sim.episode``'s, the same the Gymnasium env steps
+and the data collection runs.
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from regrasp.policy.base import Policy
+from regrasp.sim.episode import clip_to_workspace, place_object, regrasp
 from regrasp.sim.world import World
 
 
@@ -26,19 +30,20 @@ class Episode:
         return asdict(self)
 
 
+def _executed(motion: np.ndarray, force_n: float, predicted: float | None, lift: bool) -> dict:
+    return {"dx_m": float(motion[0]), "dy_m": float(motion[1]), "dz_m": float(motion[2]),
+            "dyaw_rad": float(motion[3]), "force_n": force_n,
+            "predicted_success": None if predicted is None else float(predicted),
+            "lift": bool(lift)}  # fmt: skip
+
+
 def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.Generator,
                 max_regrasps: int = 10) -> Episode:  # fmt: skip
     """Random object pose, the policy's start pose with open fingers, then its actions; at
     the regrasp limit the current grasp is lifted."""
-    lo, hi = world.config.workspace.object_xy_range_m
-    world.reset(object_name, (rng.uniform(lo, hi), rng.uniform(lo, hi),
-                              rng.uniform(-math.pi, math.pi)))  # fmt: skip
+    place_object(world, object_name, rng)
     start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
-    ws = world.config.workspace
-    start[0] = np.clip(start[0], *ws.x_range_m)
-    start[1] = np.clip(start[1], *ws.y_range_m)
-    start[2] = np.clip(start[2], *ws.z_range_m)
-    world.move_to(start)
+    world.move_to(clip_to_workspace(start, world.config))
     closes = 0
     done: list[dict] = []
     while True:
@@ -46,19 +51,11 @@ def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.G
         if action.keep_grasp and closes > 0:
             success = world.lift_and_hold()
             return Episode(object_name, success, closes - 1, world.force_command_n, False, done)
-        world.open()
-        motion = ws.clip_motion(world.commanded_pose(), action.motion)
-        world.move_relative(*motion)
-        force = float(np.clip(action.force_n, world.config.gripper.min_force_n,
-                              world.config.gripper.max_force_n))  # fmt: skip
-        world.close(force)
         closes += 1
         forced = not action.lift and closes > max_regrasps
-        p = action.predicted_success
-        done.append({"dx_m": float(motion[0]), "dy_m": float(motion[1]),
-                     "dz_m": float(motion[2]), "dyaw_rad": float(motion[3]), "force_n": force,
-                     "predicted_success": None if p is None else float(p),
-                     "lift": bool(action.lift or forced)})  # fmt: skip
-        if action.lift or forced:
-            success = world.lift_and_hold()
-            return Episode(object_name, success, closes - 1, force, forced, done)
+        step = regrasp(world, action.motion, action.force_n, lift=action.lift or forced)
+        done.append(_executed(step.motion, step.force_n, action.predicted_success,
+                              action.lift or forced))  # fmt: skip
+        if step.success is not None:
+            return Episode(object_name, bool(step.success), closes - 1, step.force_n, forced,
+                           done)  # fmt: skip

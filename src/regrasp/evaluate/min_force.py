@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from regrasp import fileio
+from regrasp.errors import ConfigError
 from regrasp.evaluate.episode import run_episode
+from regrasp.evaluate.run import episode_rng, world_for
 from regrasp.evaluate.table2 import episode_stats
 from regrasp.sim.objects import ObjectSet
-from regrasp.sim.world import World
 
 PAPER = {"max_success": (95, 100, 20.0), "min_force": (94, 100, 10.0)}
 
@@ -25,12 +26,12 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
                          trials: int, seed: int, max_regrasps: int = 10) -> dict:  # fmt: skip
     """``policies``: objective name -> policy. Same object poses for both objectives."""
     if trials < 1:
-        raise ValueError(f"--trials must be at least 1, got {trials}")
+        raise ConfigError("trials", f"must be at least 1, got {trials}")
     objects.get(object_name)
-    world = World(objects)
+    world = world_for(objects, next(iter(policies.values())))
     results = {}
     for objective, policy in policies.items():
-        eps = [run_episode(world, policy, object_name, np.random.default_rng([seed, t]),
+        eps = [run_episode(world, policy, object_name, episode_rng(seed, object_name, t),
                            max_regrasps) for t in range(trials)]  # fmt: skip
         results[objective] = {**episode_stats(eps),
                               "forces_n": [e.force_n for e in eps if e.success]}  # fmt: skip
@@ -45,15 +46,15 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
         lines.append(f"| {objective} | {r['successes']}/{r['trials']} ({r['success_rate']:.0%}, "
                      f"Wilson 95% [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}]) | "
                      f"{r['mean_force_n']:.1f} N | {pk}/{pn} at {pf:.0f} N |")  # fmt: skip
-    _histogram(results, out / "min_force_hist.png")
+    _histogram(results, out / "min_force_hist.png", world.config.action_ranges().force_range_n)
     fileio.write_text(out / "min_force.md", "\n".join(lines) + "\n")  # written last
     return results
 
 
-def _histogram(results: dict, path: Path) -> None:
+def _histogram(results: dict, path: Path, force_range_n: tuple[float, float]) -> None:
     plt = fileio.pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.2))
-    bins = np.linspace(4, 25, 15)
+    bins = np.linspace(*force_range_n, 15)
     for objective, r in results.items():
         ax.hist(r["forces_n"], bins=bins, alpha=0.6,
                 label=f"{objective} (mean {r['mean_force_n']:.1f} N)")  # fmt: skip

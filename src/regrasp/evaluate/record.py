@@ -14,10 +14,14 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from regrasp import fileio
+from regrasp.errors import ConfigError, RegraspError
 from regrasp.evaluate.episode import Episode, run_episode
-from regrasp.sim.montage import side_by_side, tactile_difference
+from regrasp.evaluate.run import episode_rng, world_for
+from regrasp.sim.montage import side_by_side, state_tiles
 from regrasp.sim.objects import ObjectSet
 from regrasp.sim.world import World
+
+TACTILE_VIEWS = ("difference", "raw")
 
 FORMATS = (".gif", ".mp4")
 
@@ -27,15 +31,7 @@ def frame(world: World, height_px: int = 200, tactile: str = "difference") -> np
     with the simulated time, the finger force and the heights written under them. The
     GelSights are shown as their change from the pre-contact frame (x3, as the paper's
     figures) or, with ``tactile="raw"``, as rendered."""
-    obs = world.observe()
-    images = [(obs["rgb"], "front camera")]
-    for side in ("left", "right"):
-        if tactile == "raw":
-            images.append((obs[f"tactile_{side}"], f"GelSight {side}"))
-        else:
-            diff = tactile_difference(obs[f"tactile_{side}"], obs[f"tactile_{side}_background"])
-            images.append((diff, f"GelSight {side}, change x3"))
-    tiles = side_by_side(images, height_px)
+    tiles = side_by_side(state_tiles(world.observe(), tactile), height_px)
     canvas = Image.new("RGB", (tiles.width + tiles.width % 2, tiles.height + 20), (255,) * 3)
     canvas.paste(tiles, (0, 0))
     text = (f"t = {world.time_s:5.2f} s   force {world.force_command_n:4.1f} N   "
@@ -50,9 +46,9 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
-        raise ValueError(f"{path}: the video must end in {' or '.join(FORMATS)}")
+        raise ConfigError("video", f"must end in {' or '.join(FORMATS)}, got {path}")
     if not frames:
-        raise ValueError("no frames to write")
+        raise RegraspError("no frames to write")
 
     def write_gif(tmp: str) -> None:
         images = [Image.fromarray(f).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
@@ -80,22 +76,23 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
 def record_episode(objects: ObjectSet, object_name: str, policy, out: Path, seed: int = 0,
                    fps: float = 10.0, max_regrasps: int = 10,
                    tactile: str = "difference") -> tuple[Episode, int]:  # fmt: skip
-    """Run one evaluation episode with frames every 1/fps simulated seconds; write ``out``."""
+    """Run the evaluation's episode 0 of ``object_name`` (the same placement as ``evaluate``
+    with this seed) with frames every 1/fps simulated seconds; write ``out``."""
     out = Path(out)
     if out.suffix.lower() not in FORMATS:
-        raise ValueError(f"--out must end in {' or '.join(FORMATS)}, got {out}")
+        raise ConfigError("out", f"must end in {' or '.join(FORMATS)}, got {out}")
     if not math.isfinite(fps) or not 1 <= fps <= 60:
-        raise ValueError(f"--fps must be within [1, 60], got {fps}")
-    if tactile not in ("difference", "raw"):
-        raise ValueError(f"--tactile must be difference or raw, got {tactile!r}")
+        raise ConfigError("fps", f"must be within [1, 60], got {fps}")
+    if tactile not in TACTILE_VIEWS:
+        raise ConfigError("tactile", f"must be one of {TACTILE_VIEWS}, got {tactile!r}")
     objects.get(object_name)
     out.parent.mkdir(parents=True, exist_ok=True)
-    world = World(objects)
+    world = world_for(objects, policy)
     frames: list[np.ndarray] = []
     world.frame_interval_s = 1.0 / fps
     world.frame_hook = lambda w: frames.append(frame(w, tactile=tactile))
     try:
-        episode = run_episode(world, policy, object_name, np.random.default_rng([seed, 0, 0]),
+        episode = run_episode(world, policy, object_name, episode_rng(seed, object_name, 0),
                               max_regrasps)  # fmt: skip
     finally:
         world.frame_hook = None

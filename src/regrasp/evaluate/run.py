@@ -1,4 +1,8 @@
-"""`regrasp evaluate`: N trials per object for one policy; Table 2 and metrics.json."""
+"""`regrasp evaluate`: N trials per object for one policy; Table 2 and metrics.json.
+
+Trial t of an object draws its random numbers from ``default_rng([seed, name_seed(object),
+t])``: an object gets the same placements whichever set, subset or command evaluates it.
+"""
 
 from __future__ import annotations
 
@@ -8,25 +12,41 @@ from pathlib import Path
 import numpy as np
 
 from regrasp import fileio
+from regrasp.errors import ConfigError
 from regrasp.evaluate.episode import run_episode
 from regrasp.evaluate.table2 import aggregate, markdown, to_csv
-from regrasp.sim.objects import ObjectSet
+from regrasp.sim.config import SimConfig
+from regrasp.sim.objects import ObjectSet, name_seed
 from regrasp.sim.world import World
+
+EVALUATION_FILES = ("table2.md", "table2.csv", "episodes.jsonl", "metrics.json")
+
+
+def episode_rng(seed: int, object_name: str, trial: int) -> np.random.Generator:
+    """The random stream of one evaluation episode."""
+    return np.random.default_rng([seed, name_seed(object_name), trial])
+
+
+def world_for(objects: ObjectSet, policy, sim: SimConfig | None = None) -> World:
+    """A world for ``policy``: ``sim`` when given, else the world its model was trained in
+    (``policy.sim``), else the default world."""
+    return World(objects, sim or getattr(policy, "sim", None) or SimConfig())
 
 
 def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, seed: int,
-             max_regrasps: int, progress: bool = True) -> dict:  # fmt: skip
+             max_regrasps: int, progress: bool = True,
+             sim: SimConfig | None = None) -> dict:  # fmt: skip
     from tqdm import tqdm
 
     if trials < 1:
-        raise ValueError(f"--trials must be at least 1, got {trials}")
-    world = World(objects)
+        raise ConfigError("trials", f"must be at least 1, got {trials}")
+    world = world_for(objects, policy, sim)
     episodes = []
     total = trials * len(objects)
     with tqdm(total=total, disable=not progress, desc=policy.name, unit="grasp") as bar:
-        for i, name in enumerate(objects.names()):
+        for name in objects.names():
             for t in range(trials):
-                rng = np.random.default_rng([seed, i, t])
+                rng = episode_rng(seed, name, t)
                 episodes.append(run_episode(world, policy, name, rng, max_regrasps))
                 bar.update(1)
     world.close_renderer()

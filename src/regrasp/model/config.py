@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
+from regrasp.errors import ConfigError
+
 BACKBONES = ("resnet50", "resnet18", "small_cnn")
 
 
@@ -24,11 +26,12 @@ class ModelConfig:
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
-            raise ValueError(f"backbone must be one of {BACKBONES}, got {self.backbone!r}")
+            raise ConfigError("backbone", f"must be one of {BACKBONES}, got {self.backbone!r}")
         if not 0 < self.crop_px <= self.resize_px:
-            raise ValueError(f"need 0 < crop_px <= resize_px, got {self.crop_px}, {self.resize_px}")
+            raise ConfigError("crop_px", f"must be within (0, resize_px = {self.resize_px}], "
+                                         f"got {self.crop_px}")  # fmt: skip
         if not (self.use_vision or self.use_tactile):
-            raise ValueError("a model needs vision, touch or both")
+            raise ConfigError("model", "needs vision, touch or both")
 
     @property
     def action_dim(self) -> int:
@@ -84,7 +87,7 @@ VARIANTS: dict[str, dict[str, bool]] = {
 
 def model_config(preset: str, variant: str) -> ModelConfig:
     if preset not in PRESETS:
-        raise ValueError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+        raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {preset!r}")
     if variant not in VARIANTS:
-        raise ValueError(f"unknown variant {variant!r}; known: {', '.join(VARIANTS)}")
+        raise ConfigError("variant", f"must be one of {', '.join(VARIANTS)}, got {variant!r}")
     return replace(PRESETS[preset], **VARIANTS[variant])

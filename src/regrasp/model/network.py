@@ -17,6 +17,8 @@ import torch.nn.functional as F
 import torchvision
 from torch import nn
 
+from regrasp import fields
+from regrasp.errors import ConfigError, RegraspError
 from regrasp.model.config import ModelConfig
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
@@ -92,13 +94,12 @@ class VisuoTactileNet(nn.Module):
         return x[:, :, m : m + cfg.crop_px, m : m + cfg.crop_px]
 
     def _rgb(self, batch, generator) -> torch.Tensor:
-        x = self._images(batch["rgb"].to(self.rgb_mean.device).float() / 255.0, generator)
+        x = self._images(batch[fields.RGB].to(self.rgb_mean.device).float() / 255.0, generator)
         return (x - self.rgb_mean) / self.rgb_std
 
     def _tactile(self, batch, side: str, generator) -> torch.Tensor:
-        dev = self.rgb_mean.device
-        diff = (batch[f"tactile_{side}"].to(dev).float()
-                - batch[f"tactile_{side}_background"].to(dev).float()) / 255.0  # fmt: skip
+        image, background = fields.state_images(batch, side)
+        diff = fields.tactile_difference(image.to(self.rgb_mean.device), background)
         return self._images(diff, generator) / self.tactile_std
 
     def action_columns(self, action_vector: torch.Tensor) -> torch.Tensor:
@@ -120,8 +121,7 @@ class VisuoTactileNet(nn.Module):
         if self.cfg.use_vision:
             feats.append(self.vision(self._rgb(batch, generator)))
         if self.cfg.use_tactile:
-            left = self._tactile(batch, "left", generator)
-            right = self._tactile(batch, "right", generator)
+            left, right = (self._tactile(batch, side, generator) for side in fields.SIDES)
             both = self.tactile(torch.cat([left, right]))  # one pass, shared weights
             feats += list(both.chunk(2))
         return self.fuse_state(torch.cat(feats, dim=1))
@@ -134,7 +134,7 @@ class VisuoTactileNet(nn.Module):
         return self.head(F.relu(h)).squeeze(-1)
 
     def forward(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:
-        return self.score(self.encode_state(batch, generator), batch.get("action_vector"))
+        return self.score(self.encode_state(batch, generator), batch.get(fields.ACTION_VECTOR))
 
     @torch.no_grad()
     def predict_proba(self, batch: dict) -> torch.Tensor:
@@ -153,12 +153,12 @@ def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:
     returns the stacks loaded. Only safe tensors are read (weights_only=True)."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"--pretrained: no such file {path}")
+        raise FileNotFoundError(f"{path}: no such file (pretrained weights)")
     if model.cfg.backbone == "small_cnn":
-        raise ValueError("--pretrained needs a ResNet preset (paper); this one uses small_cnn")
+        raise ConfigError("pretrained", "needs a ResNet preset (paper); this one uses small_cnn")
     state = torch.load(path, map_location="cpu", weights_only=True)
     if not isinstance(state, dict):
-        raise ValueError(f"{path}: expected a state dict, got {type(state).__name__}")
+        raise RegraspError(f"{path}: expected a state dict, got {type(state).__name__}")
     state = {k: v for k, v in state.items() if not k.startswith("fc.")}
     loaded = []
     for name in ("vision", "tactile"):
@@ -166,9 +166,9 @@ def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:
             try:
                 missing, unexpected = getattr(model, name).load_state_dict(state, strict=False)
             except RuntimeError as exc:  # shape mismatches
-                raise ValueError(f"{path} does not fit a {model.cfg.backbone}: {exc}") from exc
+                raise RegraspError(f"{path} does not fit a {model.cfg.backbone}: {exc}") from exc
             if missing or unexpected:
-                raise ValueError(f"{path} does not fit a {model.cfg.backbone}: missing "
+                raise RegraspError(f"{path} does not fit a {model.cfg.backbone}: missing "
                                  f"{missing[:3]}, unexpected {unexpected[:3]}")  # fmt: skip
             loaded.append(name)
     return loaded

@@ -10,6 +10,7 @@ import numpy as np
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
+from regrasp import fields as F
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.actions import action_vectors, sample_candidates
@@ -33,10 +34,9 @@ def matmul_gflops(n: int = 1024, repeats: int = 5) -> float:
 
 def synthetic_state(seed: int = 0) -> dict:
     g = torch.Generator().manual_seed(seed)
-    s = {k: torch.randint(0, 256, (120, 160, 3), dtype=torch.uint8, generator=g)
-         for k in ("tactile_left", "tactile_right", "tactile_left_background",
-                   "tactile_right_background")}  # fmt: skip
-    s["rgb"] = torch.randint(0, 256, (128, 128, 3), dtype=torch.uint8, generator=g)
+    tactile = (*F.TACTILE.values(), *F.TACTILE_BACKGROUND.values())
+    s = {k: torch.randint(0, 256, (120, 160, 3), dtype=torch.uint8, generator=g) for k in tactile}
+    s[F.RGB] = torch.randint(0, 256, (128, 128, 3), dtype=torch.uint8, generator=g)
     return s
 
 

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from regrasp.errors import ConfigError
+from regrasp.plan.actions import paper_ranges
+
 OBJECTIVES = ("max_success", "min_force", "tradeoff")
 
 
@@ -24,8 +27,10 @@ def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9) -> 
 
 
 def tradeoff(p: np.ndarray, candidates: np.ndarray, weight: float = 0.2,
-             max_force_n: float = 25.0) -> int:  # fmt: skip
-    """Maximise p - weight * force / max_force: trade success for gentleness."""
+             max_force_n: float | None = None) -> int:  # fmt: skip
+    """Maximise p - weight * force / max_force (default: the gripper's): trade success for
+    gentleness."""
+    max_force_n = max_force_n or paper_ranges().force_range_n[1]
     return int(np.argmax(p - weight * candidates[:, 4] / max_force_n))
 
 
@@ -36,4 +41,4 @@ def choose(objective: str, p: np.ndarray, candidates: np.ndarray, **kwargs) -> i
         return min_force(p, candidates, **kwargs)
     if objective == "tradeoff":
         return tradeoff(p, candidates, **kwargs)
-    raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    raise ConfigError("objective", f"must be one of {OBJECTIVES}, got {objective!r}")

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from regrasp.plan.actions import ActionRanges, sample_candidates
+from regrasp.plan.actions import ActionRanges, paper_ranges, sample_candidates
 from regrasp.plan.objectives import choose
 
 ScoreFn = Callable[[np.ndarray], np.ndarray]
@@ -30,7 +30,7 @@ class RandomSearch:
 
     n_random: int = 4900
     n_force_sweep: int = 100
-    ranges: ActionRanges = field(default_factory=ActionRanges)
+    ranges: ActionRanges = field(default_factory=paper_ranges)
     objective: str = "max_success"
     threshold: float = 0.9  # for min_force
 
@@ -50,7 +50,7 @@ class CEMSearch:
     iterations: int = 4
     population: int = 500
     elite_fraction: float = 0.1
-    ranges: ActionRanges = field(default_factory=ActionRanges)
+    ranges: ActionRanges = field(default_factory=paper_ranges)
     min_std_fraction: float = 0.02
 
     def plan(self, score: ScoreFn, rng: np.random.Generator) -> Decision:

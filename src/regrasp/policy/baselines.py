@@ -8,9 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from regrasp.collect.cylinder import fitted_cylinder, initial_grasp_pose
+from regrasp import fields as F
 from regrasp.plan.actions import ActionRanges
 from regrasp.policy.base import Action
+from regrasp.sim.config import SimConfig
+from regrasp.sim.cylinder import fitted_cylinder
+from regrasp.sim.episode import NO_CYLINDER_POSE, first_grasp_pose, grasp_height_range_m
 
 
 @dataclass
@@ -19,12 +22,13 @@ class CylinderPolicy:
 
     force_n: float = 10.0
     name: str = "cylinder"
+    sim: SimConfig = field(default_factory=SimConfig)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         cyl = fitted_cylinder(scene_points, camera_pos, rng)
         if cyl is None:
-            return np.array([0.0, 0.0, 0.03, 0.0])
-        z = float(np.clip(cyl.height_m / 2, 0.01, max(0.01, cyl.height_m - 0.015)))
+            return np.array([*NO_CYLINDER_POSE, 0.0])
+        z = float(np.clip(cyl.height_m / 2, *grasp_height_range_m(cyl.height_m, self.sim, False)))
         return np.array([cyl.centre_x_m, cyl.centre_y_m, z, rng.uniform(-math.pi / 2, math.pi / 2)])
 
     def act(self, observation, rng) -> Action:
@@ -39,19 +43,24 @@ class RandomRegraspPolicy:
     stable: object = None  # callable(observation) -> probability of the current grasp holding
     threshold: float = 0.9
     max_attempts: int = 50
-    ranges: ActionRanges = field(default_factory=ActionRanges)
+    sim: SimConfig = field(default_factory=SimConfig)
     name: str = "random"
     _attempts: int = 0
 
+    @property
+    def ranges(self) -> ActionRanges:
+        return self.sim.action_ranges()
+
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         self._attempts = 0
-        return initial_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
+        return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
     def act(self, observation, rng) -> Action:
-        in_contact = observation["force"][0] > 0
+        force_now = float(observation[F.FORCE][0])
+        in_contact = force_now > 0
         p = float(self.stable(observation)) if (in_contact and self.stable) else 0.0
         if in_contact and (p > self.threshold or self._attempts >= self.max_attempts):
-            return Action(np.zeros(4), float(observation["force"][0]), True, p, keep_grasp=True)
+            return Action(np.zeros(4), force_now, True, p, keep_grasp=True)
         self._attempts += 1
         a = rng.uniform(self.ranges.low, self.ranges.high)
         if not in_contact:  # first close: no motion, a random force

@@ -1,44 +1,78 @@
-"""A policy by name, from a checkpoint where it needs a model (the command line's --policy)."""
+"""A policy by name, from a checkpoint where it needs a model; the on-policy collection's
+policy (built in each collection worker)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from regrasp import fields as F
+from regrasp.errors import ConfigError
+from regrasp.sim.config import SimConfig
+
 POLICIES = ("learned", "cylinder", "random")
+SEARCHES = ("random", "cem")
 
 
-def build_policy(name: str, checkpoint: str | None, objective: str, search: str,
-                 threshold: float, touch_first: bool = False):  # fmt: skip
+def build_policy(name: str, checkpoint: str | None, objective: str = "max_success",
+                 search: str = "random", threshold: float = 0.9,
+                 touch_first: bool = False):  # fmt: skip
+    """``cylinder`` needs no model; ``learned`` and ``random`` read ``checkpoint`` (a training
+    folder or checkpoint.pt). A policy with a model acts in the world its data came from
+    (``policy.sim``, from the checkpoint; the default world for older checkpoints)."""
+    from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint, sim_config_of
     from regrasp.plan.search import CEMSearch, RandomSearch
     from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
-
-    if name == "cylinder":
-        return CylinderPolicy()
-    if name not in POLICIES:
-        raise ValueError(f"--policy must be one of {POLICIES}, got {name!r}")
-    if checkpoint is None:
-        raise ValueError(f"--policy {name} needs --checkpoint (a trained model)")
-    from regrasp.train.checkpoint import load_checkpoint, model_from_checkpoint
-
-    ckpt = load_checkpoint(checkpoint)
-    model = model_from_checkpoint(ckpt)
-    if name == "random":
-        from regrasp.plan.actions import action_vectors
-        from regrasp.plan.scoring import FastScorer
-
-        scorer = FastScorer(model)
-
-        def stable(obs) -> float:  # the current grasp, unchanged: a zero action
-            zero = np.array([[0, 0, 0, 0, float(obs["force"][0])]])
-            vec = action_vectors(zero, np.asarray(obs["pose"]), float(obs["force"][0]))
-            return float(scorer.probabilities(obs, vec)[0])
-
-        return RandomRegraspPolicy(stable=stable, threshold=threshold)
     from regrasp.policy.learned import LearnedPolicy
 
-    planner = (CEMSearch() if search == "cem"
-               else RandomSearch(objective=objective, threshold=threshold))  # fmt: skip
-    if search not in ("random", "cem"):
-        raise ValueError(f"--search must be random or cem, got {search!r}")
+    if name not in POLICIES:
+        raise ConfigError("policy", f"must be one of {POLICIES}, got {name!r}")
+    if search not in SEARCHES:
+        raise ConfigError("search", f"must be one of {SEARCHES}, got {search!r}")
+    if name == "cylinder":
+        return CylinderPolicy()
+    if checkpoint is None:
+        raise ConfigError("checkpoint", f"is needed by the {name} policy (a trained model)")
+    ckpt = load_checkpoint(checkpoint)
+    model = model_from_checkpoint(ckpt)
+    sim = sim_config_of(ckpt) or SimConfig()
+    if name == "random":
+        return RandomRegraspPolicy(stable=_StabilityClassifier(model), threshold=threshold,
+                                   sim=sim)  # fmt: skip
+    ranges = sim.action_ranges()
+    if search == "cem":
+        planner = CEMSearch(ranges=ranges)
+    else:
+        planner = RandomSearch(ranges=ranges, objective=objective, threshold=threshold)
     label = ckpt["variant"] + ("_touch_first" if touch_first else "")
-    return LearnedPolicy(model, planner, threshold, name=label, touch_first=touch_first)
+    return LearnedPolicy(model, planner, threshold, name=label, touch_first=touch_first, sim=sim)
+
+
+class _StabilityClassifier:
+    """The probability that the current grasp holds: the model with a zero action."""
+
+    def __init__(self, model):
+        from regrasp.plan.scoring import FastScorer
+
+        self.scorer = FastScorer(model)
+
+    def __call__(self, obs: dict) -> float:
+        from regrasp.plan.actions import action_vectors
+
+        force = float(obs[F.FORCE][0])
+        zero = np.array([[0, 0, 0, 0, force]])
+        return float(self.scorer.probabilities(obs, action_vectors(zero, np.asarray(obs[F.POSE]),
+                                                                   force))[0])  # fmt: skip
+
+
+def on_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9):
+    """The learned max_success policy of an on-policy collection, checked against the hash the
+    collection was started with; one thread, as each collection worker has one core."""
+    import torch
+
+    from regrasp.model.checkpoint import CheckpointError
+    from regrasp.model.checkpoint import checkpoint_sha256 as sha256
+
+    if sha256(checkpoint) != checkpoint_sha256:
+        raise CheckpointError(f"{checkpoint} changed since this collection started")
+    torch.set_num_threads(1)
+    return build_policy("learned", checkpoint, "max_success", "random", threshold)

@@ -12,12 +12,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from regrasp.collect.cylinder import fitted_cylinder, initial_grasp_pose
+from regrasp import fields as F
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.actions import action_vectors
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
 from regrasp.policy.base import Action
+from regrasp.sim.config import SimConfig
+from regrasp.sim.cylinder import fitted_cylinder
+from regrasp.sim.episode import first_grasp_pose
 
 
 @dataclass
@@ -29,17 +32,18 @@ class LearnedPolicy:
     # Not the paper's: never lift on a close made from open fingers, so that the decision to
     # lift has seen the GelSights in contact at least once.
     touch_first: bool = False
+    sim: SimConfig = field(default_factory=SimConfig)  # the world the model was trained in
 
     def __post_init__(self) -> None:
         self.scorer = FastScorer(self.model)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
-        return initial_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng)
+        return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
         state = self.scorer.encode(observation)
-        pose = np.asarray(observation["pose"], dtype=float)
-        force_now = float(observation["force"][0])
+        pose = np.asarray(observation[F.POSE], dtype=float)
+        force_now = float(observation[F.FORCE][0])
         if force_now <= 0.0:
             # Open fingers: training saw this state only as a released grasp, whose force
             # change is relative to the released force (4-25 N); take the range's middle.
@@ -51,6 +55,6 @@ class LearnedPolicy:
         decision = self.search.plan(score, rng)
         a = decision.action
         lift = decision.probability > self.threshold
-        if self.touch_first and float(observation["force"][0]) <= 0.0:
+        if self.touch_first and float(observation[F.FORCE][0]) <= 0.0:
             lift = False
         return Action(a[:4].copy(), float(a[4]), lift, decision.probability)

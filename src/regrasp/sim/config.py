@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+import math
+import typing
+from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
+
+from regrasp.errors import ConfigError
 
 # Taxim's GelSight calibration: 640x480 pixels at 0.0295 mm/pixel. Keeping this field of view
 # keeps the optics calibrated; lower resolutions resample the same 18.88 x 14.16 mm area.
@@ -86,6 +90,52 @@ class WorkspaceConfig:
 
 
 @dataclass(frozen=True)
+class RegraspConfig:
+    """The paper's regrasp protocol: how far one regrasp may move and turn (its force range is
+    the gripper's), and how the first grasp is posed around the fitted cylinder."""
+
+    max_translation_m: float = 0.02  # per axis, paper: [-2, +2] cm
+    max_rotation_deg: float = 17.0  # paper: [-17, +17] degrees
+    first_xy_perturbation_m: float = 0.01  # first grasp: cylinder centre + U(-p, p) in x, y
+    first_top_margin_m: float = 0.015  # first z in [max(z min, h - finger length), h - margin]
+    placement_tries: int = 5  # redraw an object's pose when it rolls out of the workspace
+
+
+@dataclass(frozen=True)
+class ActionRanges:
+    """One regrasp's ranges: motion per axis (m), rotation (deg), the new force (N). Derived
+    from a SimConfig (``from_config``); every sampler, check and figure reads them here."""
+
+    max_translation_m: float
+    max_rotation_deg: float
+    force_range_n: tuple[float, float]
+
+    @classmethod
+    def from_config(cls, cfg: SimConfig | None = None) -> ActionRanges:
+        cfg = cfg or SimConfig()
+        r, g = cfg.regrasp, cfg.gripper
+        return cls(r.max_translation_m, r.max_rotation_deg, (g.min_force_n, g.max_force_n))
+
+    @property
+    def max_rotation_rad(self) -> float:
+        return math.radians(self.max_rotation_deg)
+
+    @property
+    def low(self) -> np.ndarray:
+        """(dx, dy, dz, dyaw, force) lower bounds (m, rad, N)."""
+        m, r = self.max_translation_m, self.max_rotation_rad
+        return np.array([-m, -m, -m, -r, self.force_range_n[0]])
+
+    @property
+    def high(self) -> np.ndarray:
+        m, r = self.max_translation_m, self.max_rotation_rad
+        return np.array([m, m, m, r, self.force_range_n[1]])
+
+    def clip_force(self, force_n: float) -> float:
+        return float(np.clip(force_n, *self.force_range_n))
+
+
+@dataclass(frozen=True)
 class SimConfig:
     timestep_s: float = 0.002
     gripper: GripperConfig = field(default_factory=GripperConfig)
@@ -93,30 +143,44 @@ class SimConfig:
     gelsight_right: GelSightConfig = field(default_factory=GelSightConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
     workspace: WorkspaceConfig = field(default_factory=WorkspaceConfig)
+    regrasp: RegraspConfig = field(default_factory=RegraspConfig)
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> SimConfig:
+        """The inverse of ``to_dict`` (as read back from JSON); unknown keys are an error."""
+        return config_from_dict(cls, d)
+
+    def action_ranges(self) -> ActionRanges:
+        return ActionRanges.from_config(self)
 
     def validate(self) -> None:
         for side in ("gelsight_left", "gelsight_right"):
             gs: GelSightConfig = getattr(self, side)
             if gs.calibration not in CALIBRATIONS:
-                raise ValueError(
-                    f"{side}.calibration must be one of {CALIBRATIONS}, got {gs.calibration!r}"
+                raise ConfigError(
+                    f"{side}.calibration", f"must be one of {CALIBRATIONS}, got {gs.calibration!r}"
                 )
             if not (8 <= gs.height_px <= 480 and 8 <= gs.width_px <= 640):
-                raise ValueError(
-                    f"{side} resolution must be within 8x8 .. 480x640 (Taxim's "
-                    f"native), got {gs.height_px}x{gs.width_px}"
+                raise ConfigError(
+                    f"{side} resolution",
+                    f"must be within 8x8 .. 480x640 (Taxim's "
+                    f"native), got {gs.height_px}x{gs.width_px}",
                 )
             if gs.height_px * 4 != gs.width_px * 3:
-                raise ValueError(
-                    f"{side} resolution must keep Taxim's 3:4 aspect (e.g. 120x160, "
-                    f"240x320), got {gs.height_px}x{gs.width_px}"
+                raise ConfigError(
+                    f"{side} resolution",
+                    f"must keep Taxim's 3:4 aspect (e.g. 120x160, "
+                    f"240x320), got {gs.height_px}x{gs.width_px}",
                 )
         g = self.gripper
         if not 0 < g.min_force_n < g.max_force_n:
-            raise ValueError("gripper force range must satisfy 0 < min_force_n < max_force_n")
+            raise ConfigError("gripper force range", "must satisfy 0 < min_force_n < max_force_n")
+        r = self.regrasp
+        if not (r.max_translation_m > 0 and r.max_rotation_deg > 0 and r.placement_tries >= 1):
+            raise ConfigError("regrasp", f"needs positive ranges and placement tries, got {r}")
 
 
 def with_tactile_resolution(cfg: SimConfig, height_px: int, width_px: int) -> SimConfig:
@@ -124,3 +188,24 @@ def with_tactile_resolution(cfg: SimConfig, height_px: int, width_px: int) -> Si
     left = replace(cfg.gelsight_left, height_px=height_px, width_px=width_px)
     right = replace(cfg.gelsight_right, height_px=height_px, width_px=width_px)
     return replace(cfg, gelsight_left=left, gelsight_right=right)
+
+
+def config_from_dict(cls, d: dict):
+    """A (nested, frozen) config dataclass from its ``asdict`` form; lists become tuples where
+    the field is a tuple. Unknown keys raise ConfigError."""
+    if not isinstance(d, dict):
+        raise ConfigError(cls.__name__, f"must be a mapping, got {d!r}")
+    hints = typing.get_type_hints(cls)
+    known = {f.name for f in fields(cls)}
+    unknown = set(d) - known
+    if unknown:
+        raise ConfigError(cls.__name__, f"has unknown field(s) {sorted(unknown)}")
+    kwargs = {}
+    for name, value in d.items():
+        hint = hints[name]
+        if is_dataclass(hint):
+            value = config_from_dict(hint, value)
+        elif typing.get_origin(hint) is tuple:
+            value = tuple(value)
+        kwargs[name] = value
+    return cls(**kwargs)

@@ -5,11 +5,28 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image, ImageDraw
 
+from regrasp import fields as F
 
-def tactile_difference(image: np.ndarray, background: np.ndarray, gain: float = 3.0) -> np.ndarray:
-    """|image - background| scaled by ``gain`` for display (uint8)."""
-    diff = np.abs(image.astype(np.int16) - background.astype(np.int16)).astype(np.float32)
+
+def tactile_change(image: np.ndarray, background: np.ndarray, gain: float = 3.0) -> np.ndarray:
+    """A GelSight image's change from its pre-contact frame for display: |difference| x
+    ``gain`` (uint8)."""
+    diff = np.abs(F.tactile_difference(image, background)).astype(np.float32)
     return np.clip(diff * gain, 0, 255).astype(np.uint8)
+
+
+def state_tiles(state: dict, tactile: str = "difference") -> list[tuple[np.ndarray, str]]:
+    """(image, label) of the front camera and both GelSights of an observation or a dataset
+    item (numpy arrays), the GelSights as their change x3 or, with ``tactile="raw"``, as
+    rendered."""
+    tiles = [(np.asarray(state[F.RGB]), "front camera")]
+    for side in F.SIDES:
+        image, background = (np.asarray(v) for v in F.state_images(state, side))
+        if tactile == "raw":
+            tiles.append((image, f"GelSight {side}"))
+        else:
+            tiles.append((tactile_change(image, background), f"GelSight {side}, change x3"))
+    return tiles
 
 
 def _tile(img: np.ndarray, height: int, label: str) -> Image.Image:
@@ -35,12 +52,4 @@ def side_by_side(images: list[tuple[np.ndarray, str]], height: int = 240) -> Ima
 
 def montage(obs: dict[str, np.ndarray], height: int = 240) -> np.ndarray:
     """One RGB image: front camera | left GelSight | right GelSight | both differences."""
-    diffs = [tactile_difference(obs[f"tactile_{s}"], obs[f"tactile_{s}_background"])
-             for s in ("left", "right")]  # fmt: skip
-    return np.asarray(side_by_side([
-        (obs["rgb"], "front camera"),
-        (obs["tactile_left"], "GelSight left"),
-        (obs["tactile_right"], "GelSight right"),
-        (diffs[0], "left - background (x3)"),
-        (diffs[1], "right - background (x3)"),
-    ], height))  # fmt: skip
+    return np.asarray(side_by_side(state_tiles(obs, "raw") + state_tiles(obs)[1:], height))

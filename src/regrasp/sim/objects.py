@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from regrasp.errors import ConfigError, RegraspError, UnknownNameError
+
 PRIMITIVE_SHAPES = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 SHAPES = PRIMITIVE_SHAPES + ("mesh", "compound")
 SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 3}
@@ -39,7 +41,13 @@ _OBJECT_KEYS = {
 _PART_KEYS = {"shape", "size", "pos", "quat"}
 
 
-class ObjectSpecError(ValueError):
+def name_seed(name: str) -> int:
+    """A stable 63-bit integer for an object's name: its random streams (placements in an
+    evaluation) are the same whichever set or subset it is evaluated in."""
+    return int.from_bytes(hashlib.sha256(name.encode()).digest()[:8], "big") >> 1
+
+
+class ObjectSpecError(RegraspError):
     """An object-set file that does not follow the schema; the message names file, object, field."""
 
 
@@ -114,7 +122,7 @@ class ObjectSet:
         for obj in self.objects:
             if obj.name == name:
                 return obj
-        raise KeyError(
+        raise UnknownNameError(
             f"no object named {name!r} in {self.source}; known: {', '.join(self.names())}"
         )
 
@@ -124,7 +132,7 @@ class ObjectSet:
     def subset(self, names: list[str] | tuple[str, ...]) -> ObjectSet:
         """The named objects, in the given order (unknown names raise KeyError)."""
         if not names:
-            raise ValueError(f"an object subset of {self.source} needs at least one name")
+            raise ConfigError("objects", f"of a subset of {self.source}: need at least one name")
         picked = tuple(self.get(n) for n in names)
         digest = hashlib.sha256(f"{self.content_sha256}:{','.join(names)}".encode()).hexdigest()
         return ObjectSet(f"{self.source}[{','.join(names)}]", picked, digest)
@@ -242,6 +250,29 @@ def _parse_part(ctx: _Field, index: int, raw: Any) -> PartSpec:
     return PartSpec(shape, size, pos, quat)  # type: ignore[arg-type]
 
 
+def _parse_mesh(ctx: _Field, raw: dict, base_dir: Path | None) -> tuple[Path, tuple[float, ...]]:
+    """A mesh object's file (checked readable) and scale."""
+    if not isinstance(raw.get("mesh"), str):
+        raise ctx.fail("mesh", "is required for shape mesh (a path relative to the YAML file)")
+    mesh_path = Path(raw["mesh"])
+    if not mesh_path.is_absolute() and base_dir is not None:
+        mesh_path = base_dir / mesh_path
+    if not mesh_path.is_file():
+        raise ctx.fail("mesh", f"file not found: {mesh_path}")
+    if mesh_path.suffix.lower() not in (".obj", ".stl"):
+        raise ctx.fail("mesh", f"must be an .obj or .stl file, got {mesh_path.name}")
+    try:
+        _mesh_vertices(mesh_path)
+    except Exception as exc:  # trimesh raises many kinds
+        raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
+    if "scale" not in raw:
+        return mesh_path, (1.0, 1.0, 1.0)
+    s = raw["scale"]
+    if isinstance(s, list):
+        return mesh_path, ctx.vector("scale", s, 3, positive=True)
+    return mesh_path, (ctx.number("scale", s, lo=0.0),) * 3
+
+
 def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> ObjectSpec:
     """Validate one entry of ``objects:``; ``base_dir`` resolves relative mesh paths."""
     label = f"#{index}"
@@ -281,26 +312,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
         if key in raw and shape != needs:
             raise ctx.fail(key, f"only allowed with shape: {needs}, this object is {shape}")
     if shape == "mesh":
-        if not isinstance(raw.get("mesh"), str):
-            raise ctx.fail("mesh", "is required for shape mesh (a path relative to the YAML file)")
-        mesh_path = Path(raw["mesh"])
-        if not mesh_path.is_absolute() and base_dir is not None:
-            mesh_path = base_dir / mesh_path
-        if not mesh_path.is_file():
-            raise ctx.fail("mesh", f"file not found: {mesh_path}")
-        if mesh_path.suffix.lower() not in (".obj", ".stl"):
-            raise ctx.fail("mesh", f"must be an .obj or .stl file, got {mesh_path.name}")
-        try:
-            _mesh_vertices(mesh_path)
-        except Exception as exc:  # trimesh raises many kinds
-            raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
-        if "scale" in raw:
-            s = raw["scale"]
-            scale = (
-                (ctx.number("scale", s, lo=0.0),) * 3
-                if not isinstance(s, list)
-                else (ctx.vector("scale", s, 3, positive=True))
-            )
+        mesh_path, scale = _parse_mesh(ctx, raw, base_dir)
     if shape == "compound":
         raw_parts = raw.get("parts")
         if not isinstance(raw_parts, list) or not raw_parts:

@@ -13,6 +13,8 @@ import os
 import mujoco
 import numpy as np
 
+from regrasp.errors import CommandError
+
 _GL_CONTEXTS: dict[tuple[int, int], object] = {}
 
 
@@ -90,12 +92,12 @@ class OffscreenRenderer:
         self, data: mujoco.MjData, camera: str, height: int, width: int, option: mujoco.MjvOption
     ) -> mujoco.MjrRect:
         if width > self._width or height > self._height:
-            raise ValueError(
+            raise CommandError(
                 f"{width}x{height} exceeds the offscreen buffer {self._width}x{self._height}"
             )
         cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if cam_id < 0:
-            raise ValueError(f"no camera named {camera!r}")
+            raise CommandError(f"no camera named {camera!r}")
         _gl_context(self._width, self._height)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._ctx)
         self._camera.fixedcamid = cam_id

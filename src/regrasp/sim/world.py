@@ -12,48 +12,33 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from regrasp.sim.camera import Intrinsics, depth_to_points, object_points
+from regrasp.errors import CommandError
+from regrasp.fields import SIDES
+from regrasp.sim.camera import Intrinsics
 from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
-from regrasp.sim.gelsight import GelSight, contact_mask
+from regrasp.sim.gelsight import GelSight
 from regrasp.sim.objects import ObjectSet, ObjectSpec
-from regrasp.sim.render import OffscreenRenderer, geom_groups
-from regrasp.sim.scene import (
-    DEFAULT_PATCH_RADIUS_M,
-    GROUP_GRIPPER,
-    GROUP_OBJECT,
-    GROUP_TABLE,
-    build_mjcf,
-    pad_pair_friction,
-)
+from regrasp.sim.render import OffscreenRenderer
+from regrasp.sim.replay import Replay
+from regrasp.sim.scene import DEFAULT_PATCH_RADIUS_M, build_mjcf, pad_pair_friction
+from regrasp.sim.sensing import Grip, Sensing
 
 FINGER_KV_NS_M = 60.0  # finger velocity-servo gain (matches the MJCF)
 FORCE_RAMP_S = 0.1  # from the approach's contact force to the commanded force
 CONTROL_DT_S = 0.01  # servo set-points are updated at 100 Hz
 SETTLE_S = 0.15  # after a motion, let the servos and the object come to rest
-SIDES = ("left", "right")
 TACTILE_TESSELLATION = (256, 64)  # (slices, stacks): facets of a 35 mm cylinder ~0.6 mm
-
-
-@dataclass(frozen=True)
-class Grip:
-    """What the fingers feel: normal force on each pad (N) and contact with each finger."""
-
-    force_left_n: float
-    force_right_n: float
-    touch_left: bool
-    touch_right: bool
 
 
 def _min_jerk(s: np.ndarray) -> np.ndarray:
     return 10 * s**3 - 15 * s**4 + 6 * s**5
 
 
-class World:
+class World(Sensing, Replay):
     """One gripper, two GelSights, a front RGB-D camera and one object on a table."""
 
     def __init__(self, objects: ObjectSet, config: SimConfig | None = None):
@@ -97,11 +82,11 @@ class World:
         x, y, yaw = (float(v) for v in object_pose)
         ws = self.config.workspace
         if not all(map(math.isfinite, (x, y, yaw))):
-            raise ValueError(f"object pose must be finite, got {object_pose}")
+            raise CommandError(f"object pose must be finite, got {object_pose}")
         if not (
             ws.x_range_m[0] <= x <= ws.x_range_m[1] and ws.y_range_m[0] <= y <= ws.y_range_m[1]
         ):
-            raise ValueError(f"object position ({x:.3f}, {y:.3f}) m is outside the workspace")
+            raise CommandError(f"object position ({x:.3f}, {y:.3f}) m is outside the workspace")
         if gripper_pose is not None:
             self.check_pose(gripper_pose)
         pos = (x, y, float(spec.half_extents_m()[2]) + 1e-4)  # frame = bounding-box centre
@@ -213,99 +198,30 @@ class World:
         bound = self.config.workspace.object_out_of_bounds_m
         return bool(abs(p[0]) < bound and abs(p[1]) < bound and p[2] > -0.02)
 
-    def grip(self) -> Grip:
-        """Pad normal forces and finger contacts with the object, from MuJoCo's contacts."""
-        self._require_reset()
-        m, d = self.model, self.data
-        force = {"left": 0.0, "right": 0.0}
-        touch = {"left": False, "right": False}
-        f6 = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in self._obj_geoms:
-                other = g2
-            elif g2 in self._obj_geoms:
-                other = g1
-            else:
-                continue
-            for s in SIDES:
-                if other in self._finger_geoms[s]:
-                    touch[s] = True
-                    if other == self._pad[s]:
-                        mujoco.mj_contactForce(m, d, i, f6)
-                        force[s] += float(f6[0])
-        return Grip(force["left"], force["right"], touch["left"], touch["right"])
-
-    def get_state(self) -> dict:
-        """Everything needed to restore this exact moment with reset_to(state)."""
-        self._require_reset()
-        size = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_INTEGRATION)
-        state = np.empty(size)
-        mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        return {
-            "object_name": self._object.name,
-            "object_pose": self._object_pose,
-            "physics": state,
-            # The finger drive's mode lives in the model: gain, velocity bias, force limit.
-            "finger_drive": np.array(
-                [
-                    self.model.actuator_gainprm[self._act_fingers[0], 0],
-                    self.model.actuator_biasprm[self._act_fingers[0], 2],
-                    self.model.actuator_forcerange[self._act_fingers[0], 1],
-                ]
-            ),
-            "force_command_n": self._force_cmd_n,
-            "pair_friction": self.model.pair_friction.copy(),
-            "background_left": self._background["left"].copy(),
-            "background_right": self._background["right"].copy(),
-        }
-
-    def reset_to(self, state: dict) -> None:
-        """Restore a state from get_state() (the object's model is rebuilt when it differs)."""
-        pose = tuple(state["object_pose"])
-        if self._object is None or (self._object.name, self._object_pose) != (
-            state["object_name"],
-            pose,
-        ):
-            self.reset(state["object_name"], pose)
-        physics = np.asarray(state["physics"])
-        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
-        gain, bias, limit = np.asarray(state["finger_drive"], dtype=float)
-        self.model.actuator_gainprm[self._act_fingers, 0] = gain
-        self.model.actuator_biasprm[self._act_fingers, 2] = bias
-        self._set_finger_force_limit(limit)
-        self._force_cmd_n = float(state["force_command_n"])
-        self.model.pair_friction[:] = state["pair_friction"]
-        self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
-        mujoco.mj_forward(self.model, self.data)  # derived quantities (contacts, sensors)
-        # mj_forward rewrote the solver's warm start: put it back for a bit-exact replay.
-        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
-
     # ---------------------------------------------------------------- checks
     def check_pose(self, pose) -> np.ndarray:
         arr = np.asarray(pose, dtype=float)
         if arr.shape != (4,):
-            raise ValueError(f"a gripper pose is (x, y, z, yaw), got shape {arr.shape}")
+            raise CommandError(f"a gripper pose is (x, y, z, yaw), got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"gripper pose must be finite, got {arr.tolist()}")
+            raise CommandError(f"gripper pose must be finite, got {arr.tolist()}")
         ws = self.config.workspace
         for value, (lo, hi), axis in zip(
             arr[:3], (ws.x_range_m, ws.y_range_m, ws.z_range_m), "xyz", strict=True
         ):
             if not lo <= value <= hi:
-                raise ValueError(
+                raise CommandError(
                     f"gripper {axis} = {value:.4f} m is outside the workspace [{lo}, {hi}] m"
                 )
         if abs(arr[3]) > 2 * math.pi:
-            raise ValueError(f"gripper yaw = {arr[3]:.3f} rad is outside [-2pi, 2pi]")
+            raise CommandError(f"gripper yaw = {arr[3]:.3f} rad is outside [-2pi, 2pi]")
         return arr
 
     def check_force(self, force_n: float) -> float:
         g = self.config.gripper
         f = float(force_n)
         if not math.isfinite(f) or not g.min_force_n <= f <= g.max_force_n:
-            raise ValueError(
+            raise CommandError(
                 f"grasping force must be within [{g.min_force_n}, {g.max_force_n}] N, got {force_n}"
             )
         return f
@@ -386,7 +302,7 @@ class World:
         self._require_reset()
         delta = np.array([dx, dy, dz, dyaw], dtype=float)
         if not np.all(np.isfinite(delta)):
-            raise ValueError(f"relative motion must be finite, got {delta.tolist()}")
+            raise CommandError(f"relative motion must be finite, got {delta.tolist()}")
         target = self.data.ctrl[self._act_ee].copy() + delta
         self._servo_to(self.check_pose(target))
 
@@ -418,15 +334,6 @@ class World:
         self._update_pad_friction()
         self._step_for(SETTLE_S)
         return self.grip()
-
-    def contact_fraction(self, side: str) -> float:
-        """Fraction of the imaged gel area in contact with the object."""
-        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
-        grip = self.grip()
-        force = grip.force_left_n if side == "left" else grip.force_right_n
-        return float(
-            contact_mask(cfg, self.tactile_depth(side), force, self.object.softness).mean()
-        )
 
     def _set_pad_friction(self, side: str, mu: float, patch_radius_m: float) -> None:
         self.model.pair_friction[self._pairs[side]] = pad_pair_friction(mu, patch_radius_m)
@@ -473,83 +380,6 @@ class World:
     def is_held(self, min_com_z_m: float) -> bool:
         grip = self.grip()
         return bool(grip.touch_left and grip.touch_right and self.object_com()[2] > min_com_z_m)
-
-    # ---------------------------------------------------------------- sensing
-    def tactile_depth(self, side: str) -> np.ndarray:
-        """Orthographic depth (m) seen from behind one gel: objects only."""
-        self._require_reset()
-        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
-        with self._timed("gelsight"):
-            return self._tactile_renderer.depth(
-                self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px,
-                geom_groups(GROUP_OBJECT, 1),
-            )  # fmt: skip
-
-    def tactile_image(self, side: str, grip: Grip | None = None) -> np.ndarray:
-        """The GelSight image (uint8 H x W x 3) of one side, now."""
-        grip = grip or self.grip()
-        force = grip.force_left_n if side == "left" else grip.force_right_n
-        if force <= 0.0:  # nothing presses the gel: the image is exactly the undeformed gel
-            return self._gelsight[side].no_contact_frame()
-        depth = self.tactile_depth(side)
-        with self._timed("gelsight"):
-            return self._gelsight[side].render(depth, force, self.object.softness)
-
-    def tactile_background(self, side: str) -> np.ndarray:
-        """The sensor's frame recorded just before the last close (fingers open)."""
-        return self._background[side].copy()
-
-    def front_rgb(self) -> np.ndarray:
-        self._require_reset()
-        c = self.config.camera
-        groups = geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER)
-        with self._timed("camera"):
-            return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px, groups)
-
-    def front_depth(self, show_gripper: bool = True) -> np.ndarray:
-        """Metric depth (m) of the front camera; without the gripper for point clouds."""
-        self._require_reset()
-        c = self.config.camera
-        groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
-        with self._timed("camera"):
-            return self._renderer.depth(
-                self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
-            )
-
-    def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(position (3,), orientation (3, 3)) of the front camera in the world."""
-        self._require_reset()
-        return (
-            self.data.cam_xpos[self._cam_front].copy(),
-            self.data.cam_xmat[self._cam_front].reshape(3, 3).copy(),
-        )
-
-    def scene_point_cloud(self, max_range_m: float = 2.0) -> np.ndarray:
-        """All points the front depth camera sees within ``max_range_m``, table included, in
-        the world frame (m); the gripper is left out, as if the arm had moved away."""
-        depth = self.front_depth(show_gripper=False)
-        pos, mat = self.front_camera_pose()
-        points = depth_to_points(depth, self.depth_intrinsics, pos, mat)
-        return points[depth.reshape(-1) < max_range_m]
-
-    def object_point_cloud(self) -> np.ndarray:
-        """The object's points in the world frame (m), table removed by its known height."""
-        pos, mat = self.front_camera_pose()
-        return object_points(self.front_depth(show_gripper=False), self.depth_intrinsics, pos, mat)
-
-    def observe(self) -> dict[str, np.ndarray]:
-        """The observation dict (keys in regrasp.sim.env), all arrays fresh copies."""
-        grip = self.grip()
-        return {
-            "rgb": self.front_rgb(),
-            "depth": self.front_depth(),
-            "tactile_left": self.tactile_image("left", grip),
-            "tactile_right": self.tactile_image("right", grip),
-            "tactile_left_background": self.tactile_background("left"),
-            "tactile_right_background": self.tactile_background("right"),
-            "pose": self.pose(),
-            "force": np.array([self._force_cmd_n], dtype=np.float32),
-        }
 
     def close_renderer(self) -> None:
         for r in (self._renderer, self._tactile_renderer):

@@ -19,7 +19,8 @@ import numpy as np
 
 from regrasp import fileio
 from regrasp.data.dataset import dataset_roots
-from regrasp.train.loop import TrainConfig, train
+from regrasp.train.config import TrainConfig
+from regrasp.train.loop import train
 
 DEFAULT_VARIANTS = ("vision", "tactile", "tactile_vision", "tactile_vision_no_action")
 # Table 1 of Calandra et al. 2018: real robot, 3 folds by object, mean +- standard error (%).

@@ -15,29 +15,33 @@ from __future__ import annotations
 
 import csv
 import json
-import multiprocessing
 import os
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 import torch.distributed as dist
-import torch.nn.functional as F
+import torch.nn.functional as nnf
 
+from regrasp import fields as F
 from regrasp import fileio
-from regrasp.data.dataset import GraspDataset, dataset_roots, object_folds
-from regrasp.data.schema import KINDS
-from regrasp.model.config import model_config
-from regrasp.model.network import VisuoTactileNet, load_pretrained
-from regrasp.train.checkpoint import (
+from regrasp.data.dataset import GraspDataset, action_vector, dataset_roots
+from regrasp.data.shards import COLLECTION_FILE, dataset_fingerprint, read_collection
+from regrasp.data.splits import save_splits, split_rows, subsets
+from regrasp.errors import ConfigError, RegraspError
+from regrasp.model.checkpoint import (
+    CHECKPOINT_FILE,
     CheckpointError,
-    dataset_fingerprint,
     load_checkpoint,
     save_checkpoint,
 )
+from regrasp.model.config import model_config
+from regrasp.model.network import VisuoTactileNet, load_pretrained
+from regrasp.train.batching import IterationBatches, loader, maybe_cached, predict_logits
+from regrasp.train.config import TRAIN_PRESETS, TrainConfig
 from regrasp.train.metrics import (
     accuracy,
     expected_calibration_error,
@@ -48,144 +52,38 @@ from regrasp.train.metrics import (
 )
 
 
-@dataclass(frozen=True)
-class TrainConfig:
-    iterations: int = 9000  # the paper: 9,000 iterations of batch 16 ...
-    batch_size: int = 16
-    lr: float = 1e-4
-    lr_drop_at: float = 7000 / 9000  # ... learning rate divided by 10 after 7,000
-    lr_drop_factor: float = 0.1
-    optimizer: str = "adam"  # adam | sgd
-    weight_decay: float = 0.0
-    seed: int = 0
-    num_workers: int = 2
-    # Keep the decoded training examples in memory when they fit in this many MiB (0: never);
-    # then one process decodes each example once instead of DataLoader workers every epoch.
-    cache_mib: int = 0
-    calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
-    val_fraction: float = 0.1  # of all trials, when no fold is given
-    eval_every: int = 500
-    checkpoint_every: int = 500
-    kinds: tuple[str, ...] = KINDS
-    label: str = "label_sim"
+@dataclass
+class Run:
+    """One training run's parts: what the iterations, the checkpoints and the end need."""
 
+    model: VisuoTactileNet  # the model itself (``net`` may wrap it in DDP)
+    net: torch.nn.Module
+    opt: torch.optim.Optimizer
+    sched: Any
+    cfg: TrainConfig
+    variant: str
+    preset: str
+    out: Path
+    splits: dict[str, GraspDataset]
+    fingerprint: str
+    sim_config: dict | None
+    rank: int = 0
+    world: int = 1
+    device: torch.device = torch.device("cpu")
+    start: int = 0  # first iteration of this process's share of the run
 
-TRAIN_PRESETS = {
-    "paper": TrainConfig(),
-    "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=4096),
-    "tiny": TrainConfig(
-        lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20
-    ),  # fmt: skip
-}
-
-
-def _split_trials(trial_ids: np.ndarray, fraction: float, seed: int, salt: int,
-                  among: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
-    """Boolean mask of rows whose trial falls in a reproducible random ``fraction`` of the
-    trials (of those in rows ``among``, when given); at least one trial."""
-    unique = np.unique(trial_ids if among is None else trial_ids[among])
-    rng = np.random.default_rng([seed, salt])
-    chosen = set(unique[rng.random(len(unique)) < fraction].tolist())
-    if not chosen and len(unique) > 1:
-        chosen = {int(unique[rng.integers(len(unique))])}
-    return np.isin(trial_ids, list(chosen))
-
-
-def make_splits(root: Path | list[Path], cfg: TrainConfig, folds: int | None, fold: int | None):
-    """(train, calib, val) datasets; val is the held-out fold when folds are given."""
-    everything = GraspDataset(root, cfg.kinds, label=cfg.label)
-    trials = everything.trial_keys()
-    names = everything.object_names
-    if folds:
-        if fold is None or not 0 <= fold < folds:
-            raise ValueError(f"--fold must be in [0, {folds}) with --folds {folds}")
-        test_objects = object_folds(names.tolist(), folds, cfg.seed)[fold]
-        is_val = np.isin(names, test_objects)
-    else:
-        is_val = _split_trials(trials, cfg.val_fraction, cfg.seed, salt=1)
-    is_calib = ~is_val & _split_trials(trials, cfg.calib_fraction, cfg.seed, salt=2, among=~is_val)
-    is_train = ~is_val & ~is_calib
-    if not is_train.any() or not is_val.any() or not is_calib.any():
-        where = ", ".join(map(str, dataset_roots(root)))
-        raise ValueError(f"{where}: too few trials to split into train, calibration and "
-                         f"validation ({len(np.unique(trials))} trials)")  # fmt: skip
-    return tuple(everything.subset(np.nonzero(m)[0]) for m in (is_train, is_calib, is_val))
-
-
-class IterationBatches(torch.utils.data.Sampler):
-    """Batches for iterations [start, end): epoch e is permutation default_rng([seed, e]);
-    rank r of W takes batch (i * W + r) of that sequence at iteration i."""
-
-    def __init__(self, n: int, batch_size: int, seed: int, start: int, end: int,
-                 rank: int = 0, world: int = 1):  # fmt: skip
-        self.n, self.b, self.seed = n, batch_size, seed
-        self.start, self.end, self.rank, self.world = start, end, rank, world
-
-    def __len__(self) -> int:
-        return max(0, self.end - self.start)
-
-    def _epoch(self, e: int) -> np.ndarray:
-        return np.random.default_rng([self.seed, e]).permutation(self.n)
-
-    def __iter__(self):
-        cache: dict[int, np.ndarray] = {}
-        for it in range(self.start, self.end):
-            first = (it * self.world + self.rank) * self.b
-            batch = []
-            for p in range(first, first + self.b):
-                e = p // self.n
-                if e not in cache:
-                    cache = {e: self._epoch(e)}
-                batch.append(int(cache[e][p % self.n]))
-            yield batch
-
-
-class CachedExamples(torch.utils.data.Dataset):
-    """A dataset's items, decoded once and then served from memory (in this process)."""
-
-    def __init__(self, ds: torch.utils.data.Dataset):
-        self.ds = ds
-        self.items: dict[int, dict[str, Any]] = {}
-
-    def __len__(self) -> int:
-        return len(self.ds)
-
-    def __getitem__(self, i: int) -> dict[str, Any]:
-        if i not in self.items:
-            self.items[i] = self.ds[i]
-        return self.items[i]
-
-
-def example_mib(ds: torch.utils.data.Dataset) -> float:
-    """Decoded size of all of ``ds`` in MiB, from its first item."""
-    item = ds[0]
-    per = sum(v.numel() * v.element_size() for v in item.values() if torch.is_tensor(v))
-    return per * len(ds) / 2**20
-
-
-def _maybe_cached(ds, cfg: TrainConfig):
-    """(dataset, DataLoader workers): cached in memory with no workers when it fits (per
-    process: each DDP rank caches the examples it trains on)."""
-    if cfg.cache_mib > 0 and example_mib(ds) <= cfg.cache_mib:
-        return CachedExamples(ds), 0
-    return ds, cfg.num_workers
-
-
-def _loader(ds: GraspDataset, sampler=None, batch_size: int = 64, workers: int = 0):
-    kwargs: dict[str, Any] = {"num_workers": workers}
-    if workers > 0:  # JAX or EGL may already run in this process: never fork it
-        kwargs["multiprocessing_context"] = multiprocessing.get_context("spawn")
-    if sampler is not None:
-        return torch.utils.data.DataLoader(ds, batch_sampler=sampler, **kwargs)
-    return torch.utils.data.DataLoader(ds, batch_size=batch_size, shuffle=False, **kwargs)
+    def save(self, iteration: int, extra: dict | None = None) -> None:
+        save_checkpoint(self.out / CHECKPOINT_FILE, model=self.model, variant=self.variant,
+                        preset=self.preset, iteration=iteration,
+                        train_config=asdict(self.cfg), dataset=self.fingerprint,
+                        optimizer=self.opt, scheduler=self.sched, extra=extra,
+                        sim_config=self.sim_config)  # fmt: skip
 
 
 def fit_normalization(model: VisuoTactileNet, train: GraspDataset, seed: int) -> None:
     """Action statistics from all training rows, tactile difference scale from a sample."""
-    from regrasp.data.dataset import action_vector
-
-    vec = action_vector(train.vectors("action"), train.vectors("pose"),
-                        train.vectors("action_gripper_frame"))  # fmt: skip
+    vec = action_vector(train.vectors(F.ACTION), train.vectors(F.POSE),
+                        train.vectors(F.ACTION_GRIPPER_FRAME))  # fmt: skip
     x = model.action_columns(torch.from_numpy(vec))
     model.action_mean.copy_(x.mean(0))
     model.action_std.copy_(x.std(0).clamp_min(1e-6))
@@ -194,23 +92,10 @@ def fit_normalization(model: VisuoTactileNet, train: GraspDataset, seed: int) ->
     diffs = []
     for r in rows:
         item = train[int(r)]
-        for side in ("left", "right"):
-            d = item[f"tactile_{side}"].float() - item[f"tactile_{side}_background"].float()
-            diffs.append(d.reshape(-1, 3) / 255.0)
+        for side in F.SIDES:
+            diffs.append(F.tactile_difference(*F.state_images(item, side)).reshape(-1, 3))
     std = torch.cat(diffs).std(0).clamp_min(1e-3)
     model.tactile_std.copy_(std.view(1, 3, 1, 1))
-
-
-@torch.no_grad()
-def predict_logits(model: VisuoTactileNet, ds: GraspDataset,
-                   workers: int = 0) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    model.eval()
-    logits, labels = [], []
-    for batch in _loader(ds, batch_size=64, workers=workers):
-        logits.append(model(batch).float().cpu().numpy())
-        labels.append(batch["label"].numpy())
-    model.train()
-    return np.concatenate(logits), np.concatenate(labels)
 
 
 def _ddp() -> tuple[int, int, torch.device]:
@@ -242,131 +127,143 @@ def _weights_in_sync(model: torch.nn.Module, world: int) -> bool:
     return all(torch.equal(g, gathered[0]) for g in gathered)
 
 
-def train(data: str | Path | list[str | Path], out: str | Path, variant: str, preset: str,
-          cfg: TrainConfig | None = None, folds: int | None = None, fold: int | None = None,
-          pretrained: str | None = None, resume: bool = False, progress: bool = True,
-          stop_after: int | None = None) -> dict[str, Any]:  # fmt: skip
-    """Train one model; write checkpoint.pt, metrics.json, log.csv, reliability.png.
+def data_sim_config(roots: list[Path]) -> dict | None:
+    """The simulation config the data was collected with (``SimConfig.to_dict``); None when a
+    folder has no collection metadata. Folders collected in different worlds are refused."""
+    configs = [read_collection(r)["collect_config"]["sim"] if (r / COLLECTION_FILE).is_file()
+               else None for r in roots]  # fmt: skip
+    if any(c != configs[0] for c in configs):
+        raise RegraspError(f"{', '.join(map(str, roots))}: collected with different "
+                           "simulation configs; train on one world's data")  # fmt: skip
+    return configs[0]
 
-    ``stop_after`` ends this run early at that iteration with a checkpoint (a time slice of
-    a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
-    data = dataset_roots(data)
-    out = Path(out)
-    cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
-    mcfg = model_config(preset, variant)
-    if cfg.iterations < 1:
-        raise ValueError(f"--iterations must be at least 1, got {cfg.iterations}")
+
+def _optimizer(cfg: TrainConfig, params) -> torch.optim.Optimizer:
+    if cfg.optimizer == "adam":
+        return torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    if cfg.optimizer == "sgd":
+        return torch.optim.SGD(params, lr=cfg.lr, momentum=0.9, weight_decay=cfg.weight_decay)
+    raise ConfigError("optimizer", f"must be adam or sgd, got {cfg.optimizer!r}")
+
+
+def _build(roots: list[Path], out: Path, variant: str, preset: str, cfg: TrainConfig,
+           splits: dict[str, GraspDataset], pretrained: str | None,
+           resume: bool) -> Run:  # fmt: skip
+    """The model (new, or the checkpoint's to resume), its optimizer and schedule."""
     rank, world, device = _ddp()
-    train_ds, calib_ds, val_ds = make_splits(data, cfg, folds, fold)
-    ckpt_path = out / "checkpoint.pt"
-    if ckpt_path.exists() and not resume:
-        raise FileExistsError(f"{ckpt_path} exists: pass --resume to continue it, or a new --out")
+    ckpt_path = out / CHECKPOINT_FILE
     torch.manual_seed(cfg.seed)
-    model = VisuoTactileNet(mcfg)
-    fingerprint = dataset_fingerprint(data)
-    start = 0
+    model = VisuoTactileNet(model_config(preset, variant))
+    fingerprint = dataset_fingerprint(roots)
     state = None
     if resume and ckpt_path.exists():
         state = load_checkpoint(ckpt_path, variant)
         if state["preset"] != preset:
-            raise CheckpointError(
-                f"{ckpt_path}: a '{state['preset']}' preset model, not '{preset}'"
-            )
+            raise CheckpointError(f"{ckpt_path}: a '{state['preset']}' preset model, not "
+                                  f"'{preset}'")  # fmt: skip
         if state["dataset_fingerprint"] != fingerprint:
-            raise ValueError(
-                f"{ckpt_path} was trained on another dataset than {', '.join(map(str, data))}"
-            )
+            raise CheckpointError(f"{ckpt_path} was trained on another dataset than "
+                                  f"{', '.join(map(str, roots))}")  # fmt: skip
         model.load_state_dict(state["model"])
-        start = int(state["iteration"])
     else:
         if pretrained:
             load_pretrained(model, pretrained)
-        fit_normalization(model, train_ds, cfg.seed)
+        fit_normalization(model, splits["train"], cfg.seed)
     model.to(device)
     net = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
-    if cfg.optimizer == "adam":
-        opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    elif cfg.optimizer == "sgd":
-        opt = torch.optim.SGD(net.parameters(), lr=cfg.lr, momentum=0.9,
-                              weight_decay=cfg.weight_decay)  # fmt: skip
-    else:
-        raise ValueError(f"optimizer must be adam or sgd, got {cfg.optimizer!r}")
+    opt = _optimizer(cfg, net.parameters())
     drop = max(1, round(cfg.lr_drop_at * cfg.iterations))
     sched = torch.optim.lr_scheduler.MultiStepLR(opt, [drop], gamma=cfg.lr_drop_factor)
     if state is not None:
         opt.load_state_dict(state["optimizer"])
         sched.load_state_dict(state["scheduler"])
-    if rank == 0:
+    return Run(model, net, opt, sched, cfg, variant, preset, out, splits, fingerprint,
+               data_sim_config(roots), rank, world, device,
+               0 if state is None else int(state["iteration"]))  # fmt: skip
+
+
+def train(data: str | Path | list[str | Path], out: str | Path, variant: str, preset: str,
+          cfg: TrainConfig | None = None, folds: int | None = None, fold: int | None = None,
+          pretrained: str | None = None, resume: bool = False, progress: bool = True,
+          stop_after: int | None = None) -> dict[str, Any]:  # fmt: skip
+    """Train one model; write checkpoint.pt, splits.json, metrics.json, log.csv,
+    reliability.png.
+
+    ``stop_after`` ends this run early at that iteration with a checkpoint (a time slice of
+    a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
+    roots, out = dataset_roots(data), Path(out)
+    cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
+    model_config(preset, variant)  # a bad name fails before any data is read
+    if cfg.iterations < 1:
+        raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
+    everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
+    masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
+    if (out / CHECKPOINT_FILE).exists() and not resume:
+        raise ConfigError("resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train "
+                                    "into a new folder)")  # fmt: skip
+    run = _build(roots, out, variant, preset, cfg, subsets(everything, masks), pretrained, resume)
+    if run.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
-        config = {"variant": variant, "preset": preset, "data": [str(d) for d in data],
-                  "folds": folds,
-                  "fold": fold, "train": asdict(cfg), "model": mcfg.to_dict(),
-                  "world_size": world}  # fmt: skip
+        config = {"variant": variant, "preset": preset, "data": [str(d) for d in roots],
+                  "folds": folds, "fold": fold, "train": asdict(cfg),
+                  "model": run.model.cfg.to_dict(), "world_size": run.world}  # fmt: skip
         fileio.write_text(out / "config.json", json.dumps(config, indent=2))
+        save_splits(out, everything, masks)
     end = cfg.iterations if stop_after is None else min(cfg.iterations, int(stop_after))
-    sampler = IterationBatches(len(train_ds), cfg.batch_size, cfg.seed, start, end, rank, world)
-    meta = {"model": net.module if world > 1 else net, "variant": variant, "preset": preset,
-            "train_config": asdict(cfg), "dataset": fingerprint, "optimizer": opt,
-            "scheduler": sched}  # fmt: skip
     t0 = time.perf_counter()
-    seen = _run(net, sampler, train_ds, val_ds, opt, sched, cfg, start, end, device, rank, out,
-                meta, progress)  # fmt: skip
+    seen = _iterate(run, end, progress)
     wall = time.perf_counter() - t0
     metrics: dict[str, Any] = {}
     if end < cfg.iterations:
         return metrics
-    in_sync = _weights_in_sync(net, world) if world > 1 else True
-    if rank == 0:
-        metrics = _finish(model, calib_ds, val_ds, cfg, out, meta)
-        metrics.update(examples_per_s=seen * world / max(wall, 1e-9), wall_s=wall,
-                       world_size=world, ddp_ranks_in_sync=in_sync, variant=variant,
-                       preset=preset, folds=folds, fold=fold, n_train=len(train_ds),
-                       n_calib=len(calib_ds), n_val=len(val_ds))  # fmt: skip
+    in_sync = _weights_in_sync(run.net, run.world) if run.world > 1 else True
+    if run.rank == 0:
+        metrics = _finish(run)
+        n = {f"n_{name}": len(ds) for name, ds in run.splits.items()}
+        metrics.update(examples_per_s=seen * run.world / max(wall, 1e-9), wall_s=wall,
+                       world_size=run.world, ddp_ranks_in_sync=in_sync, variant=variant,
+                       preset=preset, folds=folds, fold=fold, **n)  # fmt: skip
         fileio.write_text(out / "metrics.json", json.dumps(metrics, indent=2))
-    if world > 1:
+    if run.world > 1:
         dist.barrier()
     return metrics
 
 
-def _run(net, sampler, train_ds, val_ds, opt, sched, cfg, start, end, device, rank, out, meta,
-         progress) -> int:  # fmt: skip
-    """The iterations; returns the examples this rank trained on."""
+def _iterate(run: Run, end: int, progress: bool) -> int:
+    """Iterations [run.start, end); returns the examples this rank trained on."""
     from tqdm import tqdm
 
+    cfg, out, rank = run.cfg, run.out, run.rank
+    sampler = IterationBatches(len(run.splits["train"]), cfg.batch_size, cfg.seed, run.start,
+                               end, rank, run.world)  # fmt: skip
     log_path = out / "log.csv"
-    new_log = rank == 0 and (start == 0 or not log_path.exists())
+    new_log = rank == 0 and (run.start == 0 or not log_path.exists())
     log = open(log_path, "w" if new_log else "a", newline="") if rank == 0 else None
     writer = csv.writer(log) if log else None
     if new_log:
         writer.writerow(["iteration", "loss", "lr", "val_accuracy"])
     seen = 0
     bar = tqdm(total=len(sampler), disable=not progress or rank != 0, desc="train", unit="it")
-    net.train()
+    run.net.train()
     try:
-        data, workers = _maybe_cached(train_ds, cfg)
-        loader = _loader(data, sampler, workers=workers)
-        for it, batch in zip(range(start, end), loader, strict=True):
-            gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + it)
-            batch = {k: (v.to(device) if torch.is_tensor(v) else v) for k, v in batch.items()}
-            loss = F.binary_cross_entropy_with_logits(net(batch, gen), batch["label"].float())
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-            sched.step()
-            seen += len(batch["label"])
+        data, workers = maybe_cached(run.splits["train"], cfg.cache_mib, cfg.num_workers)
+        for it, batch in zip(range(run.start, end), loader(data, sampler, workers=workers),
+                             strict=True):  # fmt: skip
+            loss = _step(run, batch, it)
+            seen += len(batch[F.LABEL])
             done = it + 1
             bar.update(1)
-            bar.set_postfix(loss=f"{loss.item():.3f}")
+            bar.set_postfix(loss=f"{loss:.3f}")
             if rank != 0:
                 continue
             val_acc = ""
             if done % cfg.eval_every == 0 or done == cfg.iterations:
-                logits, labels = predict_logits(meta["model"], val_ds)
+                logits, labels = predict_logits(run.model, run.splits["val"])
                 val_acc = f"{accuracy(sigmoid(logits), labels):.4f}"
-            writer.writerow([done, f"{loss.item():.5f}", f"{sched.get_last_lr()[0]:.3g}", val_acc])
+            writer.writerow([done, f"{loss:.5f}", f"{run.sched.get_last_lr()[0]:.3g}", val_acc])
             if done % cfg.checkpoint_every == 0 or done in (end, cfg.iterations):
                 log.flush()
-                save_checkpoint(out / "checkpoint.pt", iteration=done, **meta)
+                run.save(done)
     finally:
         bar.close()
         if log:
@@ -374,17 +271,29 @@ def _run(net, sampler, train_ds, val_ds, opt, sched, cfg, start, end, device, ra
     return seen
 
 
-def _finish(model, calib_ds, val_ds, cfg, out, meta) -> dict[str, Any]:
+def _step(run: Run, batch: dict, it: int) -> float:
+    """One optimisation step on a batch; the random crops are seeded by (seed, iteration)."""
+    gen = torch.Generator().manual_seed(run.cfg.seed * 1_000_003 + it)
+    batch = {k: (v.to(run.device) if torch.is_tensor(v) else v) for k, v in batch.items()}
+    loss = nnf.binary_cross_entropy_with_logits(run.net(batch, gen), batch[F.LABEL].float())
+    run.opt.zero_grad(set_to_none=True)
+    loss.backward()
+    run.opt.step()
+    run.sched.step()
+    return loss.item()
+
+
+def _finish(run: Run) -> dict[str, Any]:
     """Platt scaling on the calibration split, metrics on validation, final checkpoint."""
-    calib_logits, calib_labels = predict_logits(model, calib_ds)
+    model = run.model
+    calib_logits, calib_labels = predict_logits(model, run.splits["calib"])
     a, b = fit_platt(calib_logits, calib_labels)
     model.platt.copy_(torch.tensor([a, b]))
-    logits, labels = predict_logits(model, val_ds)
+    logits, labels = predict_logits(model, run.splits["val"])
     raw, calibrated = sigmoid(logits), sigmoid(a * logits + b)
-    reliability_diagram(labels, raw, calibrated, out / "reliability.png")
+    reliability_diagram(labels, raw, calibrated, run.out / "reliability.png")
     majority = max(labels.mean(), 1 - labels.mean())
-    meta = {**meta, "extra": {"platt": [a, b]}}
-    save_checkpoint(out / "checkpoint.pt", iteration=cfg.iterations, **meta)
+    run.save(run.cfg.iterations, extra={"platt": [a, b]})
     return {
         "val_accuracy": accuracy(raw, labels),
         "val_accuracy_calibrated": accuracy(calibrated, labels),
@@ -393,20 +302,5 @@ def _finish(model, calib_ds, val_ds, cfg, out, meta) -> dict[str, Any]:
         "ece_after": expected_calibration_error(calibrated, labels),
         "chance": float(majority),
         "platt": [a, b],
-        "iterations": cfg.iterations,
+        "iterations": run.cfg.iterations,
     }
-
-
-def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
-                 workers: int | None = None,
-                 cache_mib: int | None = None) -> TrainConfig:  # fmt: skip
-    """The preset's training config with the command line's overrides. Changing the
-    iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
-    cfg = TRAIN_PRESETS[preset]
-    changes = {
-        "iterations": iterations,
-        "seed": seed,
-        "num_workers": workers,
-        "cache_mib": cache_mib,
-    }
-    return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

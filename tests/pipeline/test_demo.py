@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import pytest
 
-from regrasp.evaluate.demo import SCALES, DemoScale, run_demo
+from regrasp.pipeline.demo import SCALES, DemoScale, run_demo
 
 TOY = DemoScale(name="toy", train_trials=30, preset="tiny", iterations=30, no_pose_iterations=20,
                 folds=5,
@@ -77,8 +77,8 @@ def test_rerun_keeps_finished_stages_and_refuses_another_scale(demo_run):
     run_demo(out, TOY, progress=False, log=logs.append)
     assert all("kept" in line for line in logs)
     assert {p: p.stat().st_mtime_ns for p in out.rglob("metrics.json")} == before
-    with pytest.raises(FileExistsError, match="another --out"):
+    with pytest.raises(FileExistsError, match="another run folder"):
         run_demo(out, replace(TOY, eval_trials=2), progress=False, log=logs.append)
-    with pytest.raises(ValueError, match="--scale must be one of"):
+    with pytest.raises(ValueError, match="scale must be one of"):
         run_demo(out, "huge")
     assert set(SCALES) == {"small", "paper"}

@@ -10,13 +10,13 @@ episode (``episode.gif``).
 
 from __future__ import annotations
 
-import html
 import json
-import re
 from pathlib import Path
 
 from regrasp import fileio
 from regrasp.evaluate.table2 import markdown as table2_markdown
+from regrasp.pipeline.html import markdown_to_html
+from regrasp.pipeline.layout import ROUND2_SET, RunLayout
 
 POLICY_ORDER = (
     "tactile_vision",
@@ -29,9 +29,18 @@ POLICY_ORDER = (
 )
 
 
+def _set_note(set_dir: Path) -> str:
+    """The round a set's Table 2 belongs to, where the run has an on-policy round."""
+    if set_dir.name == ROUND2_SET:
+        return ", models retrained with the on-policy data"
+    if (set_dir.parent / ROUND2_SET).is_dir() and ROUND2_SET.startswith(set_dir.name + "_"):
+        return ", models of the first round"
+    return ""
+
+
 def _table2_sections(run: Path) -> list[str]:
     out = []
-    root = run / "table2"
+    root = RunLayout(run).table2
     if not root.is_dir():
         return out
     for set_dir in sorted(p for p in root.iterdir() if p.is_dir()):
@@ -41,7 +50,7 @@ def _table2_sections(run: Path) -> list[str]:
             results[name] = json.loads((found[name] / "metrics.json").read_text())
         if results:
             base = set_dir.name.split("_round")[0]
-            note = f", {SET_NOTES[set_dir.name]}" if set_dir.name in SET_NOTES else ""
+            note = _set_note(set_dir)
             out += [f"## Grasping the `{base}` objects (Table 2{note})", "",
                     table2_markdown(results, base),
                     "Per object: success rate (successes/trials). Average: the mean of the "
@@ -51,12 +60,8 @@ def _table2_sections(run: Path) -> list[str]:
     return out
 
 
-SET_NOTES = {"hard_round1": "models of the first round",
-             "hard_round2": "models retrained with the on-policy data"}  # fmt: skip
-
-
 def _demo_section(run: Path) -> list[str]:
-    path = run / "demo.json"
+    path = RunLayout(run).demo_meta
     if not path.is_file():
         return []
     meta = json.loads(path.read_text())
@@ -82,8 +87,9 @@ def _demo_section(run: Path) -> list[str]:
 
 def _models_section(run: Path) -> list[str]:
     out = []
-    for folder, title in (("models", "first round"), ("models_round2", "after on-policy round")):
-        found = sorted(run.glob(f"{folder}/*/metrics.json"))
+    layout = RunLayout(run)
+    for round2, title in ((False, "first round"), (True, "after on-policy round")):
+        found = sorted(layout.models(round2).glob("*/metrics.json"))
         if not found:
             continue
         out += [f"## Trained models ({title})", "",
@@ -101,20 +107,21 @@ def _models_section(run: Path) -> list[str]:
                  else "trials held out of training")  # fmt: skip
         out += ["", f"Validation on {where}; Platt scaling fitted on a separate 10% of the "
                 "training trials.", ""]  # fmt: skip
-        rel = run / folder / "tactile_vision" / "reliability.png"
+        rel = layout.model("tactile_vision", round2) / "reliability.png"
         if rel.is_file():
             out += [f"![reliability of tactile_vision, {title}]({rel.relative_to(run)})", ""]
     return out
 
 
 def _min_force_section(run: Path) -> list[str]:
-    md = run / "min_force" / "min_force.md"
+    folder = RunLayout(run).min_force
+    md = folder / "min_force.md"
     if not md.is_file():
         return []
     out = ["## Minimum-force grasps", "", md.read_text(), ""]
-    if (run / "min_force" / "min_force_hist.png").is_file():
-        out += ["![force of the successful grasps per objective](min_force/min_force_hist.png)",
-                ""]  # fmt: skip
+    hist = folder / "min_force_hist.png"
+    if hist.is_file():
+        out += [f"![force of the successful grasps per objective]({hist.relative_to(run)})", ""]
     return out
 
 
@@ -127,7 +134,8 @@ ANALYSES = (
 
 
 def _analyses_section(run: Path) -> list[str]:
-    path = run / "analyses" / "analyses.json"
+    folder = RunLayout(run).analyses
+    path = folder / "analyses.json"
     if not path.is_file():
         return []
     numbers = json.loads(path.read_text())
@@ -158,15 +166,15 @@ def _analyses_section(run: Path) -> list[str]:
     if facts:
         out += ["; ".join(facts) + ".", ""]
     for name, title in ANALYSES:
-        if (run / "analyses" / f"{name}.png").is_file():
-            out += [f"![{title}](analyses/{name}.png)", ""]
+        if (folder / f"{name}.png").is_file():
+            out += [f"![{title}]({(folder / f'{name}.png').relative_to(run)})", ""]
     return out
 
 
 def _comparison(run: Path) -> list[str]:
     """One sentence per object set comparing the policies' set averages."""
     out = []
-    for set_dir in sorted(p for p in (run / "table2").glob("*") if p.is_dir()):
+    for set_dir in sorted(p for p in RunLayout(run).table2.glob("*") if p.is_dir()):
         avg = {}
         for name in POLICY_ORDER:
             m = set_dir / name / "metrics.json"
@@ -181,93 +189,38 @@ def _comparison(run: Path) -> list[str]:
 
 def build_markdown(run: Path) -> str:
     run = Path(run)
+    layout = RunLayout(run)
     parts = [f"# regrasp report: `{run}`", ""]
     parts += _demo_section(run)
     parts += _comparison(run)
-    data = run / "data"
+    data = layout.data
     if data.is_dir():
         from regrasp.data.summary import format_summary, summarize
 
         summary = format_summary(summarize(data)).splitlines()[:3]  # not the per-object list
         parts += ["## Dataset", "", "```", *summary, "```", ""]
-        if (run / "dataset_grid.png").is_file():
-            parts += ["![examples: front camera, both GelSight differences](dataset_grid.png)", ""]
+        if layout.dataset_grid.is_file():
+            parts += [f"![examples: front camera, both GelSight differences]"
+                      f"({layout.dataset_grid.relative_to(run)})", ""]  # fmt: skip
     parts += _models_section(run)
-    table1 = run / "crossval" / "table1.md"
+    table1 = layout.crossval / "table1.md"
     if table1.is_file():
         parts += ["## Predicting grasp outcomes (Table 1)", "", table1.read_text(), ""]
-        diagrams = sorted(run.glob("crossval/tactile_vision/fold*/reliability.png"))
+        diagrams = sorted(layout.crossval.glob("tactile_vision/fold*/reliability.png"))
         if diagrams:
             rel = diagrams[0].relative_to(run)
             parts += [f"![reliability, tactile + vision, {rel.parent.name}]({rel})", ""]
     parts += _table2_sections(run)
     parts += _min_force_section(run)
     parts += _analyses_section(run)
-    if (run / "episode.gif").is_file():
+    if layout.episode_video.is_file():
         parts += ["## A recorded episode", "",
                   "![tactile_vision policy grasping green_tea_cup: front camera and both "
-                  "GelSights (change from contact-free, x3)](episode.gif)", ""]  # fmt: skip
+                  f"GelSights (change from contact-free, x3)]"
+                  f"({layout.episode_video.relative_to(run)})", ""]  # fmt: skip
     if len(parts) == 2:
         raise FileNotFoundError(f"{run}: nothing to report (no data/, crossval/ or table2/)")
     return "\n".join(parts)
-
-
-def _inline(text: str) -> str:
-    text = html.escape(text)
-    text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
-    return re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
-
-
-def markdown_to_html(md: str, title: str) -> str:
-    """The subset this report uses: headings, paragraphs, lists, pipe tables, code blocks,
-    images."""
-    body, lines, i = [], md.splitlines(), 0
-    while i < len(lines):
-        line = lines[i]
-        if line.startswith("```"):
-            j = i + 1
-            while j < len(lines) and not lines[j].startswith("```"):
-                j += 1
-            body.append("<pre>" + html.escape("\n".join(lines[i + 1 : j])) + "</pre>")
-            i = j + 1
-        elif line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            body.append(f"<h{level}>{_inline(line[level:].strip())}</h{level}>")
-            i += 1
-        elif line.startswith("|"):
-            rows = []
-            while i < len(lines) and lines[i].startswith("|"):
-                cells = [c.strip() for c in lines[i].strip().strip("|").split("|")]
-                if not all(set(c) <= set("-: ") for c in cells):
-                    rows.append(cells)
-                i += 1
-            head = "".join(f"<th>{_inline(c)}</th>" for c in rows[0])
-            rest = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
-                           for r in rows[1:])  # fmt: skip
-            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rest}</tbody></table>")
-        elif line.startswith("- "):
-            items = []
-            while i < len(lines) and lines[i].startswith("- "):
-                items.append(f"<li>{_inline(lines[i][2:])}</li>")
-                i += 1
-            body.append(f"<ul>{''.join(items)}</ul>")
-        elif m := re.match(r"!\[(.*)\]\((.*)\)", line):
-            body.append(f'<figure><img src="{html.escape(m[2])}" alt="{html.escape(m[1])}">'
-                        f"<figcaption>{html.escape(m[1])}</figcaption></figure>")  # fmt: skip
-            i += 1
-        elif line.strip():
-            body.append(f"<p>{_inline(line)}</p>")
-            i += 1
-        else:
-            i += 1
-    style = ("body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;"
-             "padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;"
-             "font-size:13px}th,td{border:1px solid #ccc;padding:4px 8px;text-align:left}"
-             "th{background:#f2f2f2}pre{background:#f7f7f7;padding:1em;overflow-x:auto;"
-             "font-size:12px}img{max-width:100%;max-height:520px}figcaption{color:#666;"
-             "font-size:12px}table{display:block;overflow-x:auto}")  # fmt: skip
-    head = f"<meta charset='utf-8'><title>{html.escape(title)}</title><style>{style}</style>"
-    return f"<!doctype html><html><head>{head}</head><body>{''.join(body)}</body></html>\n"
 
 
 def write_report(run: str | Path) -> tuple[Path, Path]:
@@ -275,6 +228,7 @@ def write_report(run: str | Path) -> tuple[Path, Path]:
     if not run.is_dir():
         raise FileNotFoundError(f"{run}: no such run folder")
     md = build_markdown(run)
-    fileio.write_text(run / "report.md", md)
-    fileio.write_text(run / "report.html", markdown_to_html(md, f"regrasp report {run}"))
-    return run / "report.md", run / "report.html"
+    layout = RunLayout(run)
+    fileio.write_text(layout.report_md, md)
+    fileio.write_text(layout.report_html, markdown_to_html(md, f"regrasp report {run}"))
+    return layout.report_md, layout.report_html

@@ -14,13 +14,14 @@ authors' plain median.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from regrasp.errors import RegraspError
 
-class CylinderFitError(ValueError):
+
+class CylinderFitError(RegraspError):
     """Too few points above the table to fit anything."""
 
 
@@ -111,20 +112,3 @@ def fitted_cylinder(points: np.ndarray, camera_pos: np.ndarray,
         return fit_cylinder(points, rng, camera_pos)
     except CylinderFitError:
         return None
-
-
-def initial_grasp_pose(cyl: Cylinder | None, rng: np.random.Generator,
-                       finger_length_m: float = 0.075, z_min_m: float = 0.01,
-                       perturbation_m: float = 0.01,
-                       top_margin_m: float = 0.015) -> np.ndarray:  # fmt: skip
-    """The data collection's first grasp (x, y, z [m], yaw [rad]) around the fitted cylinder:
-    centre + U(-p, p) in x and y, z in [max(z_min, h - finger length), h - top margin] as the
-    authors' code, a random yaw. The paper started its learned policies the same way. With no
-    cylinder: the middle of the workspace, low."""
-    cx, cy, h = (0.0, 0.0, 0.03) if cyl is None else (cyl.centre_x_m, cyl.centre_y_m,
-                                                         cyl.height_m)  # fmt: skip
-    lo = max(z_min_m, h - finger_length_m)
-    hi = max(lo, h - top_margin_m)
-    p = perturbation_m
-    return np.array([cx + rng.uniform(-p, p), cy + rng.uniform(-p, p), rng.uniform(lo, hi),
-                     rng.uniform(-math.pi / 2, math.pi / 2)])  # fmt: skip

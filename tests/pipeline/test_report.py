@@ -7,8 +7,8 @@ import json
 import pytest
 
 from regrasp.evaluate.episode import Episode
-from regrasp.evaluate.report import markdown_to_html, write_report
 from regrasp.evaluate.table2 import aggregate
+from regrasp.pipeline.report import markdown_to_html, write_report
 
 
 def test_report_from_a_run_folder(tmp_path):
@@ -53,7 +53,7 @@ def test_markdown_lists_become_html_lists():
 
 def test_on_policy_round_is_labelled_with_the_papers_hard_numbers(tmp_path):
     run = tmp_path / "run"
-    for set_dir in ("hard_round1", "hard_round2"):
+    for set_dir in ("hard", "hard_round2"):
         d = run / "table2" / set_dir / "tactile_vision"
         d.mkdir(parents=True)
         agg = aggregate([Episode("mug", True, 0, 10.0, False)])

@@ -1,4 +1,5 @@
-"""Checkpoints: model, optimizer, schedule, iteration, configs, dataset fingerprint.
+"""Checkpoints: model, optimizer, schedule, iteration, configs, dataset fingerprint, and the
+simulation config the training data was collected with.
 
 Everything is stored as tensors, numbers and strings so that loading can use
 ``torch.load(weights_only=True)``: a checkpoint can never run code. Normalisation statistics
@@ -16,38 +17,46 @@ import torch
 
 from regrasp import fileio
 from regrasp.data.schema import SCHEMA_VERSION
-from regrasp.data.shards import list_shards
+from regrasp.errors import RegraspError
 from regrasp.model.config import ModelConfig
 from regrasp.model.network import VisuoTactileNet
+from regrasp.sim.config import SimConfig
 
 CHECKPOINT_VERSION = 1
 
 
-class CheckpointError(ValueError):
+CHECKPOINT_FILE = "checkpoint.pt"  # inside a training run's folder
+
+
+class CheckpointError(RegraspError):
     """A checkpoint that cannot be used here; the message names the file and the reason."""
 
 
-def dataset_fingerprint(root: Path | list[Path]) -> str:
-    """Hash of the collection config and the shards' names and sizes (of each folder, in
-    order, when several)."""
-    roots = [root] if isinstance(root, str | Path) else list(root)
+def checkpoint_path(path: str | Path) -> Path:
+    """A checkpoint file, given it or the training folder that holds it."""
+    path = Path(path)
+    return path / CHECKPOINT_FILE if path.is_dir() else path
+
+
+def checkpoint_sha256(path: str | Path) -> str:
+    """SHA-256 of a checkpoint's bytes (an on-policy dataset is tied to one model)."""
+    path = checkpoint_path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path}: no such checkpoint")
     h = hashlib.sha256()
-    for k, r in enumerate(roots):
-        if k:
-            h.update(b"\0next folder\0")
-        meta = Path(r) / "collection.json"
-        if meta.is_file():
-            h.update(meta.read_bytes())
-        for shard in list_shards(Path(r)):
-            h.update(f"{shard.name}:{shard.stat().st_size}".encode())
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
     return h.hexdigest()
 
 
 def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset: str,
                     iteration: int, train_config: dict, dataset: str,
                     optimizer: torch.optim.Optimizer | None = None,
-                    scheduler: Any = None, extra: dict | None = None) -> None:  # fmt: skip
-    """Write atomically (temporary file, then rename)."""
+                    scheduler: Any = None, extra: dict | None = None,
+                    sim_config: dict | None = None) -> None:  # fmt: skip
+    """Write atomically (temporary file, then rename). ``sim_config``: the ``SimConfig.to_dict``
+    of the world the training data came from."""
     payload = {
         "checkpoint_version": CHECKPOINT_VERSION,
         "schema_version": SCHEMA_VERSION,
@@ -61,15 +70,14 @@ def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset:
         "optimizer": optimizer.state_dict() if optimizer is not None else {},
         "scheduler": scheduler.state_dict() if scheduler is not None else {},
         "extra": json.dumps(extra or {}),
+        "sim_config": json.dumps(sim_config),
     }
     fileio.replace_atomically(path, lambda tmp: torch.save(payload, tmp))
 
 
 def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:
     """Read a checkpoint safely and check it; ``variant`` must match when given."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "checkpoint.pt"
+    path = checkpoint_path(path)
     if not path.is_file():
         raise CheckpointError(f"{path}: no such checkpoint")
     try:
@@ -89,8 +97,15 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
     ckpt["model_config"] = json.loads(ckpt["model_config"])
     ckpt["train_config"] = json.loads(ckpt["train_config"])
     ckpt["extra"] = json.loads(ckpt["extra"])
+    ckpt["sim_config"] = json.loads(ckpt.get("sim_config", "null"))  # older checkpoints: none
     ckpt["path"] = str(path)
     return ckpt
+
+
+def sim_config_of(ckpt: dict[str, Any]) -> SimConfig | None:
+    """The simulation the model's training data was collected in (None when not recorded)."""
+    d = ckpt.get("sim_config")
+    return None if d is None else SimConfig.from_dict(d)
 
 
 def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet:

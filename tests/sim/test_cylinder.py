@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from regrasp.collect.cylinder import CylinderFitError, fit_cylinder
+from regrasp.sim.cylinder import CylinderFitError, fit_cylinder
 
 CAMERA = np.array([0.48, 0.0, 0.32])
 

@@ -1,0 +1,93 @@
+"""Train / calibration / validation splits, by trial (a trial's examples never straddle two
+splits) or by object (the paper's K-fold split), saved by trial key beside a model.
+
+Trial keys are ``GraspDataset.trial_keys()``: unique across the folders of one dataset list,
+so a saved split names exactly the trials it held whatever later reads it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+from regrasp import fileio
+from regrasp.data.dataset import GraspDataset
+from regrasp.errors import ConfigError, RegraspError
+
+SPLIT_NAMES = ("train", "calib", "val")
+SPLITS_FILE = "splits.json"
+
+
+def object_folds(names: Iterable[str], k: int, seed: int = 0) -> list[list[str]]:
+    """Partition object names into ``k`` folds of near-equal size (the paper's K-fold split by
+    object instance), reproducibly for a seed."""
+    unique = sorted(set(names))
+    if k < 2 or k > len(unique):
+        raise ConfigError("folds", f"must be within [2, number of objects ({len(unique)})], "
+                                   f"got {k}")  # fmt: skip
+    order = np.random.default_rng(seed).permutation(len(unique))
+    return [sorted(unique[j] for j in order[i::k]) for i in range(k)]
+
+
+def split_trials(trial_keys: np.ndarray, fraction: float, seed: int, salt: int,
+                 among: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+    """Boolean mask of rows whose trial falls in a reproducible random ``fraction`` of the
+    trials (of those in rows ``among``, when given); at least one trial."""
+    unique = np.unique(trial_keys if among is None else trial_keys[among])
+    rng = np.random.default_rng([seed, salt])
+    chosen = set(unique[rng.random(len(unique)) < fraction].tolist())
+    if not chosen and len(unique) > 1:
+        chosen = {int(unique[rng.integers(len(unique))])}
+    return np.isin(trial_keys, list(chosen))
+
+
+def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction: float,
+               folds: int | None = None,
+               fold: int | None = None) -> dict[str, np.ndarray]:  # fmt: skip
+    """Row masks of ``SPLIT_NAMES``: validation is fold ``fold`` of ``folds`` by object when
+    folds are given, else ``val_fraction`` of the trials; calibration is ``calib_fraction`` of
+    the remaining trials (for Platt scaling); the rest is training."""
+    trials = ds.trial_keys()
+    if folds:
+        if fold is None or not 0 <= fold < folds:
+            raise ConfigError("fold", f"must be within [0, {folds}) with {folds} folds")
+        is_val = np.isin(ds.object_names, object_folds(ds.object_names.tolist(), folds, seed)[fold])
+    else:
+        is_val = split_trials(trials, val_fraction, seed, salt=1)
+    is_calib = ~is_val & split_trials(trials, calib_fraction, seed, salt=2, among=~is_val)
+    masks = {"train": ~is_val & ~is_calib, "calib": is_calib, "val": is_val}
+    if not all(m.any() for m in masks.values()):
+        where = ", ".join(map(str, ds.roots))
+        raise RegraspError(f"{where}: too few trials to split into train, calibration and "
+                           f"validation ({len(np.unique(trials))} trials)")  # fmt: skip
+    return masks
+
+
+def subsets(ds: GraspDataset, masks: dict[str, np.ndarray]) -> dict[str, GraspDataset]:
+    return {name: ds.subset(np.nonzero(m)[0]) for name, m in masks.items()}
+
+
+def save_splits(folder: Path, ds: GraspDataset, masks: dict[str, np.ndarray]) -> Path:
+    """Write the trial keys of each split (and the dataset folders they refer to)."""
+    keys = ds.trial_keys()
+    split_keys = {name: np.unique(keys[m]).tolist() for name, m in masks.items()}
+    payload = {"data": [str(r) for r in ds.roots], "trial_keys": split_keys}
+    path = Path(folder) / SPLITS_FILE
+    fileio.write_text(path, json.dumps(payload))
+    return path
+
+
+def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
+    """The rows of ``ds`` (opened on the same folders) in the saved split ``name``."""
+    path = Path(folder) / SPLITS_FILE
+    if not path.is_file():
+        raise RegraspError(f"{path}: no saved splits (written by `regrasp train`)")
+    saved = json.loads(path.read_text())
+    if saved["data"] != [str(r) for r in ds.roots]:
+        raise RegraspError(f"{path}: the splits refer to {saved['data']}, not "
+                           f"{[str(r) for r in ds.roots]}")  # fmt: skip
+    rows = np.nonzero(np.isin(ds.trial_keys(), saved["trial_keys"][name]))[0]
+    return ds.subset(rows)

@@ -1,0 +1,32 @@
+"""Expected failures: bad input or a file that cannot be used, in the library's own terms.
+
+The command line prints these in one line (mapping a ``ConfigError``'s parameter to its flag);
+anything else is a bug and shows its traceback.
+"""
+
+from __future__ import annotations
+
+
+class RegraspError(ValueError):
+    """An expected failure; the message says what is wrong, naming the file where there is one."""
+
+
+class ConfigError(RegraspError):
+    """A parameter outside what it may be: ``param`` names it as the library does
+    (``trials``, ``exploration``), ``problem`` says what is wrong with it."""
+
+    def __init__(self, param: str, problem: str):
+        super().__init__(f"{param} {problem}")
+        self.param, self.problem = param, problem
+
+
+class UnknownNameError(RegraspError, KeyError):
+    """A name (object, policy, preset) that is not among the known ones."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class CommandError(RegraspError):
+    """A command the simulated robot cannot carry out (a pose outside the workspace, a force
+    outside the gripper's range, a malformed action); nothing was moved."""

@@ -1,0 +1,1 @@
+"""The whole pipeline in one run folder: `regrasp demo` and `regrasp report`."""

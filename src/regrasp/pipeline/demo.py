@@ -1,0 +1,246 @@
+"""`regrasp demo`: the whole pipeline in one command, into one run folder with a report.
+
+Stages: collect self-supervised trials on the ``train`` objects -> train (and Platt-calibrate)
+the tactile+vision, vision-only and no-pose models, validated on held-out objects -> evaluate
+tactile+vision vs vision vs the cylinder baseline on ``easy`` and ``hard`` objects (Table 2)
+-> [paper scale: an on-policy round, retraining, ``hard`` again] -> the minimum-force
+experiment -> the analyses figures -> one recorded episode -> ``report.md``/``report.html``.
+
+A stage whose output is complete is kept (re-running continues an interrupted demo); a run
+folder made at another scale is refused. Per-stage wall times go to ``demo.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from regrasp import fileio
+from regrasp.errors import ConfigError
+from regrasp.pipeline.layout import DONE_FILE, ROUND2_SET, RunLayout
+
+
+@dataclass(frozen=True)
+class DemoScale:
+    """How big each stage is. ``None`` object lists mean the whole set."""
+
+    name: str
+    train_trials: int  # self-supervised trials on the train objects (paper: 6,450)
+    preset: str  # model preset
+    iterations: int | None  # training iterations (None: the preset's)
+    no_pose_iterations: int | None  # the no_pose model serves one analysis figure only
+    folds: int  # models are validated on fold 0 of this many object folds (unseen objects)
+    easy_objects: tuple[str, ...] | None
+    hard_objects: tuple[str, ...] | None
+    eval_trials: int  # per object and policy (paper: about 10)
+    min_force_trials: int  # per objective (paper: 100)
+    on_policy_trials: int  # second round, then retrain and evaluate hard again (0: skip)
+    workers: int = 0  # collection processes (0: all cores)
+    seed: int = 0
+
+    def collect_workers(self) -> int:
+        return self.workers or max(1, os.cpu_count() or 1)
+
+
+SCALES: dict[str, DemoScale] = {
+    # About 15 minutes on 2 CPU cores (README: measured per stage).
+    "small": DemoScale(name="small", train_trials=600, preset="cpu", iterations=1000,
+                       no_pose_iterations=600, folds=5,
+                       easy_objects=("green_tea_cup", "snack_box", "sponge", "tennis_tin"),
+                       hard_objects=("hammer", "marker", "plush_toy", "top_heavy_can"),
+                       eval_trials=5, min_force_trials=20, on_policy_trials=0),
+    # The paper's sizes: 6,450 trials, the ResNet-50 network for 9,000 iterations (a GPU),
+    # all 11 + 11 test objects, 100 minimum-force grasps, ~8,500 on-policy trials (25,404
+    # examples in the paper) and retraining before the hard objects.
+    "paper": DemoScale(name="paper", train_trials=6450, preset="paper", iterations=None,
+                       no_pose_iterations=None, folds=5, easy_objects=None, hard_objects=None,
+                       eval_trials=10, min_force_trials=100, on_policy_trials=8468),
+}  # fmt: skip
+
+LEARNED = ("tactile_vision", "vision")
+POLICY = "tactile_vision"  # the model of the on-policy round, minimum force, analyses, video
+VARIANTS = (*LEARNED, "no_pose")
+MIN_FORCE_OBJECT = ("easy", "green_tea_cup")
+RECORD_OBJECT = ("easy", "green_tea_cup")
+
+
+class Stages:
+    """Runs named stages, skips the finished ones, and keeps their wall times in demo.json."""
+
+    def __init__(self, out: Path, scale: DemoScale, log: Callable[[str], None] = print):
+        self.out, self.log = out, log
+        self.path = RunLayout(out).demo_meta
+        out.mkdir(parents=True, exist_ok=True)
+        self.meta: dict[str, Any] = {"scale": asdict(scale), "stages": {}}
+        if self.path.exists():
+            old = json.loads(self.path.read_text())
+            if old.get("scale") != json.loads(json.dumps(asdict(scale))):
+                raise FileExistsError(
+                    f"{out} holds a demo at scale {old.get('scale', {}).get('name')!r} with "
+                    f"other settings; choose another run folder for scale {scale.name!r}"
+                )
+            self.meta["stages"] = old.get("stages", {})
+        self._write()
+
+    def _write(self) -> None:
+        fileio.write_text(self.path, json.dumps(self.meta, indent=2))
+
+    def run(self, name: str, done: Path, fn: Callable[[], Any]) -> None:
+        """Run ``fn`` unless ``done`` exists (then the stage counts as kept)."""
+        if done.exists():
+            self.log(f"[demo] {name}: kept ({done.relative_to(self.out)} exists)")
+            return
+        self.log(f"[demo] {name} ...")
+        start = time.perf_counter()
+        fn()
+        seconds = time.perf_counter() - start
+        self.meta["stages"][name] = {"seconds": round(seconds, 1)}
+        self._write()
+        self.log(f"[demo] {name}: {seconds:.0f} s")
+
+
+def _objects(set_name: str, names: tuple[str, ...] | None):
+    from regrasp.sim.objects import load_object_set
+
+    objects = load_object_set(set_name)
+    return objects if names is None else objects.subset(names)
+
+
+class _Demo:
+    """The demo's stages over one run folder (each a closure for ``Stages.run``)."""
+
+    def __init__(self, out: Path, scale: DemoScale, progress: bool, log: Callable[[str], None]):
+        from regrasp.collect.protocol import CollectConfig
+
+        self.run = RunLayout(out)
+        self.s, self.progress = scale, progress
+        self.stages = Stages(out, scale, log)
+        self.collect_cfg = CollectConfig(objects="train", seed=scale.seed, shard_trials=20)
+
+    def collect(self, folder: Path, cfg, trials: int, policy_factory=None) -> None:
+        from regrasp.collect.workers import collect
+
+        def run() -> None:
+            collect(_objects("train", None), trials, folder, cfg, workers=self.s.collect_workers(),
+                    progress=self.progress, policy_factory=policy_factory)  # fmt: skip
+            fileio.write_text(folder / DONE_FILE, f"{trials} trials\n")
+
+        self.stages.run("collect" if policy_factory is None else "collect on-policy",
+                        folder / DONE_FILE, run)  # fmt: skip
+
+    def train(self, datasets: list[Path], variant: str, round2: bool = False) -> None:
+        from regrasp.train.config import train_config
+        from regrasp.train.loop import train
+
+        s = self.s
+        folder = self.run.model(variant, round2)
+        iterations = s.no_pose_iterations if variant == "no_pose" else s.iterations
+        cfg = train_config(s.preset, iterations, s.seed)
+
+        def run() -> None:
+            train(datasets, folder, variant, s.preset, cfg, s.folds, 0,
+                  resume=(folder / "checkpoint.pt").exists(), progress=self.progress)  # fmt: skip
+
+        name = f"{'retrain' if round2 else 'train'} {variant}"
+        self.stages.run(name, folder / "metrics.json", run)
+
+    def evaluate(self, set_name: str, policy: str, round2: bool = False) -> None:
+        from regrasp.evaluate.run import evaluate
+        from regrasp.policy.build import build_policy
+
+        s = self.s
+        names = s.easy_objects if set_name == "easy" else s.hard_objects
+        folder = self.run.evaluation(ROUND2_SET if round2 else set_name, policy)
+
+        def run() -> None:
+            learned = policy != "cylinder"
+            checkpoint = str(self.run.model(policy, round2)) if learned else None
+            pol = build_policy("learned" if learned else "cylinder", checkpoint)
+            evaluate(_objects(set_name, names), set_name, pol, folder, s.eval_trials, s.seed,
+                     10, progress=self.progress)  # fmt: skip
+
+        name = f"evaluate {set_name} {policy}" + (" (round 2)" if round2 else "")
+        self.stages.run(name, folder / "metrics.json", run)
+
+    def on_policy_round(self) -> None:
+        """The paper's second round: on-policy data, retraining, the hard objects again."""
+        from functools import partial
+
+        from regrasp.collect.protocol import OnPolicyConfig
+        from regrasp.model.checkpoint import checkpoint_path, checkpoint_sha256
+        from regrasp.policy.build import on_policy
+
+        ckpt = str(checkpoint_path(self.run.model(POLICY)))
+        cfg = OnPolicyConfig(checkpoint=ckpt, checkpoint_sha256=checkpoint_sha256(ckpt))
+        factory = partial(on_policy, cfg.checkpoint, cfg.checkpoint_sha256, cfg.threshold)
+        self.collect(self.run.on_policy_data,
+                     replace(self.collect_cfg, seed=self.s.seed + 1, on_policy=cfg),
+                     self.s.on_policy_trials, factory)  # fmt: skip
+        for variant in LEARNED:
+            self.train([self.run.data, self.run.on_policy_data], variant, round2=True)
+        for policy in (*LEARNED, "cylinder"):  # the cylinder again: same seeds, same result
+            self.evaluate("hard", policy, round2=True)
+
+    def min_force(self) -> None:
+        from regrasp.evaluate.min_force import min_force_experiment
+        from regrasp.policy.build import build_policy
+
+        def run() -> None:
+            set_name, name = MIN_FORCE_OBJECT
+            ckpt = str(self.run.model(POLICY))
+            policies = {o: build_policy("learned", ckpt, o) for o in ("max_success", "min_force")}
+            min_force_experiment(_objects(set_name, None), name, policies, self.run.min_force,
+                                 self.s.min_force_trials, self.s.seed)  # fmt: skip
+
+        self.stages.run("minimum force", self.run.min_force / "min_force.md", run)
+
+    def analyses_and_video(self) -> None:
+        from regrasp.evaluate.analyses import run_analyses
+        from regrasp.evaluate.record import record_episode
+        from regrasp.policy.build import build_policy
+
+        def analyses() -> None:
+            episodes = sorted(self.run.table2.glob(f"*/{POLICY}/episodes.jsonl"))
+            run_analyses(self.run.analyses, self.run.model(POLICY), self.run.model("no_pose"),
+                         episodes)  # fmt: skip
+
+        def video() -> None:
+            set_name, name = RECORD_OBJECT
+            policy = build_policy("learned", str(self.run.model(POLICY)))
+            record_episode(_objects(set_name, None), name, policy, self.run.episode_video,
+                           self.s.seed)  # fmt: skip
+
+        self.stages.run("analyses", self.run.analyses / "analyses.json", analyses)
+        self.stages.run("record an episode", self.run.episode_video, video)
+
+
+def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
+             progress: bool = True, log: Callable[[str], None] = print) -> Path:  # fmt: skip
+    """Run (or continue) the demo in ``out``; returns the report's HTML path."""
+    from regrasp.data.summary import render_grid
+    from regrasp.pipeline.report import write_report
+
+    if isinstance(scale, str):
+        if scale not in SCALES:
+            raise ConfigError("scale", f"must be one of {', '.join(SCALES)}, got {scale!r}")
+        scale = SCALES[scale]
+    demo = _Demo(Path(out), scale, progress, log)
+    run = demo.run
+    demo.collect(run.data, demo.collect_cfg, scale.train_trials)
+    demo.stages.run("example images", run.dataset_grid,
+                    lambda: render_grid(run.data, run.dataset_grid, 8, scale.seed))  # fmt: skip
+    for variant in VARIANTS:
+        demo.train([run.data], variant)
+    for set_name in ("easy", "hard"):
+        for policy in (*LEARNED, "cylinder"):
+            demo.evaluate(set_name, policy)
+    if scale.on_policy_trials:
+        demo.on_policy_round()
+    demo.min_force()
+    demo.analyses_and_video()
+    return write_report(run.root)[1]

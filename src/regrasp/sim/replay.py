@@ -1,0 +1,61 @@
+"""Exact replay: a world's full state, saved and restored bit for bit (robomimic's EnvBase).
+
+A mixin of ``World``.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from regrasp import fields as F
+from regrasp.fields import SIDES
+
+
+class Replay:
+    """``get_state`` / ``reset_to`` of a ``World``."""
+
+    def get_state(self) -> dict:
+        """Everything needed to restore this exact moment with reset_to(state)."""
+        self._require_reset()
+        size = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_INTEGRATION)
+        state = np.empty(size)
+        mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        return {
+            F.OBJECT_NAME: self._object.name,
+            "object_pose": self._object_pose,
+            "physics": state,
+            # The finger drive's mode lives in the model: gain, velocity bias, force limit.
+            "finger_drive": np.array(
+                [
+                    self.model.actuator_gainprm[self._act_fingers[0], 0],
+                    self.model.actuator_biasprm[self._act_fingers[0], 2],
+                    self.model.actuator_forcerange[self._act_fingers[0], 1],
+                ]
+            ),
+            "force_command_n": self._force_cmd_n,
+            "pair_friction": self.model.pair_friction.copy(),
+            "background_left": self._background["left"].copy(),
+            "background_right": self._background["right"].copy(),
+        }
+
+    def reset_to(self, state: dict) -> None:
+        """Restore a state from get_state() (the object's model is rebuilt when it differs)."""
+        pose = tuple(state["object_pose"])
+        if self._object is None or (self._object.name, self._object_pose) != (
+            state[F.OBJECT_NAME],
+            pose,
+        ):
+            self.reset(state[F.OBJECT_NAME], pose)
+        physics = np.asarray(state["physics"])
+        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
+        gain, bias, limit = np.asarray(state["finger_drive"], dtype=float)
+        self.model.actuator_gainprm[self._act_fingers, 0] = gain
+        self.model.actuator_biasprm[self._act_fingers, 2] = bias
+        self._set_finger_force_limit(limit)
+        self._force_cmd_n = float(state["force_command_n"])
+        self.model.pair_friction[:] = state["pair_friction"]
+        self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
+        mujoco.mj_forward(self.model, self.data)  # derived quantities (contacts, sensors)
+        # mj_forward rewrote the solver's warm start: put it back for a bit-exact replay.
+        mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)

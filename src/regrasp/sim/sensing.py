@@ -1,0 +1,137 @@
+"""What the world's sensors show: both GelSights, the front RGB-D camera, the observation.
+
+A mixin of ``World`` (which owns the MuJoCo model, the renderers and the sensor models).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from regrasp import fields as F
+from regrasp.fields import SIDES
+from regrasp.sim.camera import depth_to_points, object_points
+from regrasp.sim.gelsight import contact_mask
+from regrasp.sim.render import geom_groups
+from regrasp.sim.scene import GROUP_GRIPPER, GROUP_OBJECT, GROUP_TABLE
+
+
+@dataclass(frozen=True)
+class Grip:
+    """What the fingers feel: normal force on each pad (N) and contact with each finger."""
+
+    force_left_n: float
+    force_right_n: float
+    touch_left: bool
+    touch_right: bool
+
+
+class Sensing:
+    """Contact forces, GelSight and camera images of a ``World``, and its observation dict."""
+
+    def grip(self) -> Grip:
+        """Pad normal forces and finger contacts with the object, from MuJoCo's contacts."""
+        self._require_reset()
+        m, d = self.model, self.data
+        force = {"left": 0.0, "right": 0.0}
+        touch = {"left": False, "right": False}
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in self._obj_geoms:
+                other = g2
+            elif g2 in self._obj_geoms:
+                other = g1
+            else:
+                continue
+            for s in SIDES:
+                if other in self._finger_geoms[s]:
+                    touch[s] = True
+                    if other == self._pad[s]:
+                        mujoco.mj_contactForce(m, d, i, f6)
+                        force[s] += float(f6[0])
+        return Grip(force["left"], force["right"], touch["left"], touch["right"])
+
+    def contact_fraction(self, side: str) -> float:
+        """Fraction of the imaged gel area in contact with the object."""
+        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
+        grip = self.grip()
+        force = grip.force_left_n if side == "left" else grip.force_right_n
+        return float(
+            contact_mask(cfg, self.tactile_depth(side), force, self.object.softness).mean()
+        )
+
+    def tactile_depth(self, side: str) -> np.ndarray:
+        """Orthographic depth (m) seen from behind one gel: objects only."""
+        self._require_reset()
+        cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
+        with self._timed("gelsight"):
+            return self._tactile_renderer.depth(
+                self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px,
+                geom_groups(GROUP_OBJECT, 1),
+            )  # fmt: skip
+
+    def tactile_image(self, side: str, grip: Grip | None = None) -> np.ndarray:
+        """The GelSight image (uint8 H x W x 3) of one side, now."""
+        grip = grip or self.grip()
+        force = grip.force_left_n if side == "left" else grip.force_right_n
+        if force <= 0.0:  # nothing presses the gel: the image is exactly the undeformed gel
+            return self._gelsight[side].no_contact_frame()
+        depth = self.tactile_depth(side)
+        with self._timed("gelsight"):
+            return self._gelsight[side].render(depth, force, self.object.softness)
+
+    def tactile_background(self, side: str) -> np.ndarray:
+        """The sensor's frame recorded just before the last close (fingers open)."""
+        return self._background[side].copy()
+
+    def front_rgb(self) -> np.ndarray:
+        self._require_reset()
+        c = self.config.camera
+        groups = geom_groups(GROUP_OBJECT, 1, GROUP_TABLE, GROUP_GRIPPER)
+        with self._timed("camera"):
+            return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px, groups)
+
+    def front_depth(self, show_gripper: bool = True) -> np.ndarray:
+        """Metric depth (m) of the front camera; without the gripper for point clouds."""
+        self._require_reset()
+        c = self.config.camera
+        groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
+        with self._timed("camera"):
+            return self._renderer.depth(
+                self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
+            )
+
+    def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position (3,), orientation (3, 3)) of the front camera in the world."""
+        self._require_reset()
+        return (
+            self.data.cam_xpos[self._cam_front].copy(),
+            self.data.cam_xmat[self._cam_front].reshape(3, 3).copy(),
+        )
+
+    def scene_point_cloud(self, max_range_m: float = 2.0) -> np.ndarray:
+        """All points the front depth camera sees within ``max_range_m``, table included, in
+        the world frame (m); the gripper is left out, as if the arm had moved away."""
+        depth = self.front_depth(show_gripper=False)
+        pos, mat = self.front_camera_pose()
+        points = depth_to_points(depth, self.depth_intrinsics, pos, mat)
+        return points[depth.reshape(-1) < max_range_m]
+
+    def object_point_cloud(self) -> np.ndarray:
+        """The object's points in the world frame (m), table removed by its known height."""
+        pos, mat = self.front_camera_pose()
+        return object_points(self.front_depth(show_gripper=False), self.depth_intrinsics, pos, mat)
+
+    def observe(self) -> dict[str, np.ndarray]:
+        """The observation (keys: ``regrasp.fields.OBSERVATION_KEYS``), all arrays fresh copies."""
+        grip = self.grip()
+        obs = {F.RGB: self.front_rgb(), F.DEPTH: self.front_depth()}
+        obs.update({F.TACTILE[s]: self.tactile_image(s, grip) for s in SIDES})
+        obs.update({F.TACTILE_BACKGROUND[s]: self.tactile_background(s) for s in SIDES})
+        obs[F.POSE] = self.pose()
+        obs[F.FORCE] = np.array([self._force_cmd_n], dtype=np.float32)
+        return obs

@@ -1,0 +1,54 @@
+"""Training configs: the paper's schedule and the presets for a GPU, two CPU cores and tests."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from regrasp import fields as F
+from regrasp.data.schema import KINDS
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    iterations: int = 9000  # the paper: 9,000 iterations of batch 16 ...
+    batch_size: int = 16
+    lr: float = 1e-4
+    lr_drop_at: float = 7000 / 9000  # ... learning rate divided by 10 after 7,000
+    lr_drop_factor: float = 0.1
+    optimizer: str = "adam"  # adam | sgd
+    weight_decay: float = 0.0
+    seed: int = 0
+    num_workers: int = 2
+    # Keep the decoded training examples in memory when they fit in this many MiB (0: never);
+    # then one process decodes each example once instead of DataLoader workers every epoch.
+    cache_mib: int = 0
+    calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
+    val_fraction: float = 0.1  # of all trials, when no fold is given
+    eval_every: int = 500
+    checkpoint_every: int = 500
+    kinds: tuple[str, ...] = KINDS
+    label: str = F.LABEL_SIM
+
+
+TRAIN_PRESETS = {
+    "paper": TrainConfig(),
+    "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=4096),
+    "tiny": TrainConfig(
+        lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20
+    ),  # fmt: skip
+}
+
+
+def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
+                 workers: int | None = None,
+                 cache_mib: int | None = None) -> TrainConfig:  # fmt: skip
+    """The preset's training config with the command line's overrides. Changing the
+    iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
+    cfg = TRAIN_PRESETS[preset]
+    changes = {
+        "iterations": iterations,
+        "seed": seed,
+        "num_workers": workers,
+        "cache_mib": cache_mib,
+    }
+    return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

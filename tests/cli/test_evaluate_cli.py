@@ -64,6 +64,8 @@ def test_evaluate_bad_input(tmp_path, capsys):
     bad.write_text("objects: [")
     assert main(["evaluate", "--objects", str(bad), "--policy", "cylinder", "--out", str(out)]) == 2
     assert "not valid YAML" in capsys.readouterr().err
+    assert main(["oracle", "--objects", TEST_OBJECTS, "--starts", "0", "--out", str(out)]) == 2
+    assert "--starts must be at least 1" in capsys.readouterr().err
     assert not out.exists()
 
 

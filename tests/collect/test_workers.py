@@ -120,11 +120,11 @@ def _on_policy(checkpoint: Path, exploration: float) -> dict:
 
     from regrasp.collect.protocol import OnPolicyConfig
     from regrasp.model.checkpoint import checkpoint_sha256
-    from regrasp.policy.build import on_policy
+    from regrasp.policy.build import checked_learned_policy
 
     op = OnPolicyConfig(str(checkpoint), checkpoint_sha256(checkpoint), exploration=exploration)
-    return {"cfg": replace(CFG, on_policy=op),
-            "policy_factory": partial(on_policy, op.checkpoint, op.checkpoint_sha256)}  # fmt: skip
+    factory = partial(checked_learned_policy, op.checkpoint, op.checkpoint_sha256)
+    return {"cfg": replace(CFG, on_policy=op), "policy_factory": factory}
 
 
 def test_on_policy_collection(tmp_path, test_objects, tiny_model):
@@ -159,7 +159,7 @@ def test_on_policy_refuses_a_changed_checkpoint(tmp_path, test_objects, tiny_mod
     with open(ckpt / "checkpoint.pt", "ab") as f:
         f.write(b"retrained")
     assert checkpoint_sha256(ckpt) != args["cfg"].on_policy.checkpoint_sha256
-    with pytest.raises(CheckpointError, match="changed since this collection started"):
+    with pytest.raises(CheckpointError, match="changed since this run started"):
         collect(test_objects, 2, tmp_path / "d", **args, progress=False)
     with pytest.raises(ValueError, match="policy_factory is needed"):  # on-policy needs one
         collect(test_objects, 2, tmp_path / "d", args["cfg"], progress=False)

@@ -45,12 +45,12 @@ def run(args) -> int:
     on_policy, factory = None, None
     if args.policy is not None:
         from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
-        from regrasp.policy.build import on_policy as on_policy_policy
+        from regrasp.policy.build import checked_learned_policy
 
         load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
         on_policy = OnPolicyConfig(checkpoint=str(args.policy), exploration=args.exploration,
                                    checkpoint_sha256=checkpoint_sha256(args.policy))  # fmt: skip
-        factory = partial(on_policy_policy, on_policy.checkpoint, on_policy.checkpoint_sha256,
+        factory = partial(checked_learned_policy, on_policy.checkpoint, on_policy.checkpoint_sha256,
                           on_policy.threshold)  # fmt: skip
     cfg = CollectConfig(objects=str(args.objects), seed=args.seed,
                         shard_trials=args.shard_trials, on_policy=on_policy)  # fmt: skip

@@ -42,6 +42,13 @@ def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.G
     """Random object pose, the policy's start pose with open fingers, then its actions; at
     the regrasp limit the current grasp is lifted."""
     place_object(world, object_name, rng)
+    return run_placed(world, policy, rng, max_regrasps)
+
+
+def run_placed(world: World, policy: Policy, rng: np.random.Generator,
+               max_regrasps: int = 10) -> Episode:  # fmt: skip
+    """``run_episode`` from the object as it is now placed (the oracle replays placements)."""
+    object_name = world.object.name
     start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
     world.move_to(clip_to_workspace(start, world.config))
     closes = 0

@@ -173,11 +173,13 @@ class _Demo:
 
         from regrasp.collect.protocol import OnPolicyConfig
         from regrasp.model.checkpoint import checkpoint_path, checkpoint_sha256
-        from regrasp.policy.build import on_policy
+        from regrasp.policy.build import checked_learned_policy
 
         ckpt = str(checkpoint_path(self.run.model(POLICY)))
         cfg = OnPolicyConfig(checkpoint=ckpt, checkpoint_sha256=checkpoint_sha256(ckpt))
-        factory = partial(on_policy, cfg.checkpoint, cfg.checkpoint_sha256, cfg.threshold)
+        factory = partial(
+            checked_learned_policy, cfg.checkpoint, cfg.checkpoint_sha256, cfg.threshold
+        )
         self.collect(self.run.on_policy_data,
                      replace(self.collect_cfg, seed=self.s.seed + 1, on_policy=cfg),
                      self.s.on_policy_trials, factory)  # fmt: skip

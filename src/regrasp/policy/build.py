@@ -64,15 +64,16 @@ class _StabilityClassifier:
                                                                    force))[0])  # fmt: skip
 
 
-def on_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9):
-    """The learned max_success policy of an on-policy collection, checked against the hash the
-    collection was started with; one thread, as each collection worker has one core."""
+def checked_learned_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9):
+    """The learned max_success policy of ``checkpoint``, checked against the hash a run (an
+    on-policy collection, an oracle) was started with; one thread, as each of their worker
+    processes has one core. Bound with ``functools.partial``, it is a picklable factory."""
     import torch
 
     from regrasp.model.checkpoint import CheckpointError
     from regrasp.model.checkpoint import checkpoint_sha256 as sha256
 
     if sha256(checkpoint) != checkpoint_sha256:
-        raise CheckpointError(f"{checkpoint} changed since this collection started")
+        raise CheckpointError(f"{checkpoint} changed since this run started")
     torch.set_num_threads(1)
     return build_policy("learned", checkpoint, "max_success", "random", threshold)

@@ -40,7 +40,9 @@ class LearnedPolicy:
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
-    def act(self, observation: dict, rng: np.random.Generator) -> Action:
+    def score_fn(self, observation: dict):
+        """``score(candidates (N, 5)) -> calibrated success probabilities (N,)`` for this
+        observation, its state encoded once."""
         state = self.scorer.encode(observation)
         pose = np.asarray(observation[F.POSE], dtype=float)
         force_now = float(observation[F.FORCE][0])
@@ -52,7 +54,10 @@ class LearnedPolicy:
         def score(candidates: np.ndarray) -> np.ndarray:
             return self.scorer.probabilities(state, action_vectors(candidates, pose, force_now))
 
-        decision = self.search.plan(score, rng)
+        return score
+
+    def act(self, observation: dict, rng: np.random.Generator) -> Action:
+        decision = self.search.plan(self.score_fn(observation), rng)
         a = decision.action
         lift = decision.probability > self.threshold
         if self.touch_first and float(observation[F.FORCE][0]) <= 0.0:

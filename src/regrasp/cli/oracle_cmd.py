@@ -1,0 +1,51 @@
+"""`regrasp oracle --objects SET [SET ...] --starts N --actions K --out DIR [--checkpoint C]`:
+counterfactual replay of K regrasps from each evaluation start (headroom, regret)."""
+
+from __future__ import annotations
+
+import os
+from functools import partial
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("oracle", help="replay K regrasps from each evaluation start")
+    p.add_argument("--objects", nargs="+", default=["easy", "hard"],
+                   help="built-in sets or object YAML files (easy hard)")  # fmt: skip
+    p.add_argument("--starts", type=int, default=5, help="evaluation placements per object (5)")
+    p.add_argument("--actions", type=int, default=40, help="random regrasps per start (40)")
+    p.add_argument("--seed", type=int, default=0, help="as `regrasp evaluate --seed` (0)")
+    p.add_argument("--checkpoint", default=None,
+                   help="a trained model: its choice, regret, ranking AUC")  # fmt: skip
+    p.add_argument("--workers", type=int, default=0, help="processes (0: all cores)")
+    p.add_argument("--out", type=Path, required=True, help="run folder (resumed if present)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from regrasp.evaluate.oracle import OracleConfig, run_oracle
+    from regrasp.sim.objects import load_object_set
+
+    sets = {str(s): load_object_set(s) for s in args.objects}
+    factory, sha = None, ""
+    if args.checkpoint is not None:
+        from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
+        from regrasp.policy.build import checked_learned_policy
+
+        load_checkpoint(args.checkpoint)  # readable, before any folder is made
+        sha = checkpoint_sha256(args.checkpoint)
+        factory = partial(checked_learned_policy, str(args.checkpoint), sha)
+    cfg = OracleConfig(starts=args.starts, actions=args.actions, seed=args.seed,
+                       checkpoint=None if args.checkpoint is None else str(args.checkpoint),
+                       checkpoint_sha256=sha)  # fmt: skip
+    workers = args.workers or max(1, os.cpu_count() or 1)
+    result = run_oracle(sets, cfg, args.out, workers, factory, progress=not args.no_progress)
+    print((args.out / "oracle.md").read_text())
+    for name, s in result["sets"].items():
+        print(
+            f"{name}: headroom {s['headroom']:+.1%} (best of {cfg.actions} "
+            f"{s['best_of_k']:.1%} - close in place {s['close_in_place']:.1%})"
+        )
+    print(f"wrote {args.out}/oracle.json, oracle.md, oracle.png")
+    return 0

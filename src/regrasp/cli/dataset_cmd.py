@@ -1,4 +1,5 @@
-"""`regrasp dataset info DIR [--json]` and `regrasp dataset show DIR --out FILE.png`."""
+"""`regrasp dataset info DIR [--json]`, `regrasp dataset show DIR --out FILE.png` and
+`regrasp dataset effects DIR [--json]`."""
 
 from __future__ import annotations
 
@@ -22,6 +23,10 @@ def add_parser(sub) -> None:
     show.add_argument("--n", type=int, default=12, help="examples (12)")
     show.add_argument("--seed", type=int, default=0)
     show.set_defaults(run=run_show)
+    effects = dsub.add_parser("effects", help="success by regrasp force and by dz x height")
+    effects.add_argument("dir", type=Path, nargs="+", help="dataset folder(s)")
+    effects.add_argument("--json", action="store_true", help="one JSON object")
+    effects.set_defaults(run=run_effects)
 
 
 def run_info(args) -> int:
@@ -34,4 +39,12 @@ def run_show(args) -> int:
     if args.n < 1:
         raise ConfigError("n", f"must be at least 1, got {args.n}")
     print(f"wrote {render_grid(args.dir, args.out, args.n, args.seed)}")
+    return 0
+
+
+def run_effects(args) -> int:
+    from regrasp.data.effects import action_effects, format_effects
+
+    effects = action_effects(args.dir)
+    print(json.dumps(effects) if args.json else format_effects(effects))
     return 0

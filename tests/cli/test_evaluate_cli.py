@@ -64,6 +64,12 @@ def test_evaluate_bad_input(tmp_path, capsys):
     bad.write_text("objects: [")
     assert main(["evaluate", "--objects", str(bad), "--policy", "cylinder", "--out", str(out)]) == 2
     assert "not valid YAML" in capsys.readouterr().err
+    bad.write_text('{"timestep_s": 0.002, "gravity": 9.81}')
+    args = ["evaluate", "--objects", TEST_OBJECTS, "--policy", "cylinder", "--out", str(out)]
+    assert main([*args, "--sim-config", str(bad)]) == 2
+    assert (
+        f"--sim-config {bad}: SimConfig has unknown field(s) ['gravity']" in capsys.readouterr().err
+    )
     assert main(["oracle", "--objects", TEST_OBJECTS, "--starts", "0", "--out", str(out)]) == 2
     assert "--starts must be at least 1" in capsys.readouterr().err
     assert not out.exists()

@@ -64,7 +64,12 @@ def sim_config_from_file(path: str | None):
         d = json.loads(p.read_text())
     except json.JSONDecodeError as exc:
         raise ConfigError("sim_config", f"{p} is not valid JSON ({exc})") from exc
-    return SimConfig.from_dict(d.get("collect_config", {}).get("sim", d))
+    if not isinstance(d, dict):
+        raise ConfigError("sim_config", f"{p}: must hold a JSON object, got {type(d).__name__}")
+    try:
+        return SimConfig.from_dict(d.get("collect_config", {}).get("sim", d))
+    except ConfigError as exc:
+        raise ConfigError("sim_config", f"{p}: {exc}") from exc
 
 
 def run(args) -> int:

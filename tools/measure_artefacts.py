@@ -20,6 +20,7 @@ import numpy as np
 import regrasp  # noqa: F401  (MUJOCO_GL)
 from regrasp.evaluate.run import episode_rng
 from regrasp.sim.episode import (
+    approach,
     clip_to_workspace,
     first_grasp_pose,
     fit_cylinder_now,
@@ -48,18 +49,17 @@ def _close_displacement(world: World, state: dict, force_n: float) -> float:
 
 
 def measure(world: World, name: str, starts: int) -> dict:
-    settle, approach, close10, close25 = [], [], [], []
+    settle, pushed, close10, close25 = [], [], [], []
     for t in range(starts):
         rng = episode_rng(0, name, t)
         settle.append(_placement(world, name, rng))
         settled = world.get_state()
         before = world.object_com()
-        world.move_to(clip_to_workspace(first_grasp_pose(fit_cylinder_now(world, rng), rng,
-                                                         world.config), world.config))  # fmt: skip
-        approach.append(float(np.linalg.norm(world.object_com() - before)))
+        approach(world, first_grasp_pose(fit_cylinder_now(world, rng), rng, world.config))
+        pushed.append(float(np.linalg.norm(world.object_com() - before)))
         close10.append(_close_displacement(world, settled, 10.0))
         close25.append(_close_displacement(world, settled, 25.0))
-    cm = {"settle_cm": settle, "approach_cm": approach, "close_10n_cm": close10,
+    cm = {"settle_cm": settle, "approach_cm": pushed, "close_10n_cm": close10,
           "close_25n_cm": close25}  # fmt: skip
     return {k: round(float(np.max(v)) * 100, 1) for k, v in cm.items()}
 

@@ -14,7 +14,7 @@ from regrasp import fields as F
 from regrasp import fileio
 from regrasp.errors import ConfigError
 from regrasp.sim.config import CALIBRATIONS, SimConfig, with_tactile_resolution
-from regrasp.sim.episode import grasp_height_range_m
+from regrasp.sim.episode import approach, grasp_height_range_m
 from regrasp.sim.montage import montage, tactile_change
 from regrasp.sim.objects import load_object_set
 from regrasp.sim.world import World
@@ -90,7 +90,7 @@ def run(args) -> int:
     p = world.object_position()
     top = p[2] + spec.half_extents_m()[2]
     z = float(np.clip(top * args.height_frac, *grasp_height_range_m(top, config, False)))
-    world.move_to([p[0], p[1], z, math.radians(args.yaw_deg)])
+    approach(world, [p[0], p[1], z, math.radians(args.yaw_deg)])
     grip = world.close(args.force)
     obs = world.observe()
     held = world.lift_and_hold()

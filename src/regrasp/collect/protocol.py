@@ -22,6 +22,7 @@ from regrasp.errors import ConfigError
 from regrasp.sim.config import SimConfig
 from regrasp.sim.cylinder import Cylinder
 from regrasp.sim.episode import (
+    approach,
     first_grasp_pose,
     fit_cylinder_now,
     gripper_frame_motion,
@@ -127,7 +128,7 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     name = names[int(rng.integers(len(names)))]
     place_object(world, name, rng)
     cyl = fit_cylinder_now(world, rng)
-    world.move_to(first_grasp_pose(cyl, rng, world.config))
+    approach(world, first_grasp_pose(cyl, rng, world.config))
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
     obs = world.observe()

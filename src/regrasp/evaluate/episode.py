@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from regrasp.policy.base import Policy
-from regrasp.sim.episode import clip_to_workspace, place_object, regrasp
+from regrasp.sim.episode import approach, place_object, regrasp
 from regrasp.sim.world import World
 
 
@@ -50,7 +50,7 @@ def run_placed(world: World, policy: Policy, rng: np.random.Generator,
     """``run_episode`` from the object as it is now placed (the oracle replays placements)."""
     object_name = world.object.name
     start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
-    world.move_to(clip_to_workspace(start, world.config))
+    approach(world, start)
     closes = 0
     done: list[dict] = []
     while True:

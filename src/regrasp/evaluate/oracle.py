@@ -32,7 +32,7 @@ from regrasp.evaluate.run import episode_rng
 from regrasp.plan.actions import sample_candidates
 from regrasp.policy.baselines import CylinderPolicy
 from regrasp.sim.episode import (
-    clip_to_workspace,
+    approach,
     first_grasp_pose,
     fit_cylinder_now,
     place_object,
@@ -89,8 +89,7 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
     cylinder = run_placed(world, baseline, _generator_at(after_placement), cfg.max_regrasps)
     world.reset_to(placed)
     rng = _generator_at(after_placement)  # the learned policy's start, as evaluated
-    world.move_to(clip_to_workspace(first_grasp_pose(fit_cylinder_now(world, rng), rng,
-                                                     world.config), world.config))  # fmt: skip
+    approach(world, first_grasp_pose(fit_cylinder_now(world, rng), rng, world.config))
     s0, obs0 = world.get_state(), world.observe()
     ranges = world.config.action_ranges()
     actions = sample_candidates(np.random.default_rng([cfg.seed, name_seed(name), start, 1]),

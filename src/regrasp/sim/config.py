@@ -35,6 +35,10 @@ class GripperConfig:
     # mu * (1 - w + w * sqrt(fraction of the imaged gel in contact)), so a pad that touches
     # the object only along an edge holds less than one that is fully covered.
     gel_area_friction_weight: float = 0.6
+    # The open gripper waits at this pad-centre height and approaches a grasp from it, as a
+    # pick from above: across at this height with the yaw set, then straight down. Above the
+    # tallest built-in object (22 cm) with the pads (9 mm below the centre) clear of it.
+    home_z_m: float = 0.30
     lift_height_m: float = 0.10
     hold_s: float = 4.0  # paper: lift and wait in the air for 4 s
 

@@ -21,7 +21,13 @@ from gymnasium import spaces
 from regrasp import fields as F
 from regrasp.errors import CommandError
 from regrasp.sim.config import SimConfig
-from regrasp.sim.episode import first_grasp_pose, fit_cylinder_now, place_object, regrasp
+from regrasp.sim.episode import (
+    approach,
+    first_grasp_pose,
+    fit_cylinder_now,
+    place_object,
+    regrasp,
+)
 from regrasp.sim.objects import ObjectSet, load_object_set
 from regrasp.sim.scene import DEPTH_FAR_M
 from regrasp.sim.world import World
@@ -104,7 +110,7 @@ class RegraspEnv(gym.Env):
         gripper = options.get("gripper_pose")
         if gripper is None:  # the paper's start: around the fitted cylinder, fingers open
             gripper = first_grasp_pose(fit_cylinder_now(self.world, rng), rng, self.world.config)
-        self.world.move_to(gripper)
+        approach(self.world, gripper)
         self._steps, self._done = 0, False
         return self.world.observe(), self._info()
 

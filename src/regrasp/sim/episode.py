@@ -84,6 +84,19 @@ def first_grasp_pose(cyl: Cylinder | None, rng: np.random.Generator,
     return clip_to_workspace(pose, cfg)
 
 
+def approach(world: World, pose) -> None:
+    """A pick approach to ``pose`` (x, y, z [m], yaw [rad]) with the fingers open, as a robot
+    picks from above: up to the home height if below it, across there with the yaw set, then
+    straight down. The open fingers come down beside the object instead of sweeping into it
+    on a diagonal path (which pushed objects by up to 13 cm: docs/sim.md)."""
+    cfg = world.config
+    target = clip_to_workspace(pose, cfg)
+    above = target.copy()
+    above[2] = max(float(world.commanded_pose()[2]), cfg.gripper.home_z_m, target[2])
+    world.move_to(above)
+    world.move_to(target)
+
+
 def fit_cylinder_now(world: World, rng: np.random.Generator) -> Cylinder | None:
     """The cylinder fitted to what the front depth camera sees now (None: nothing there)."""
     return fitted_cylinder(world.scene_point_cloud(), world.front_camera_pose()[0], rng)

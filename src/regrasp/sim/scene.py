@@ -188,7 +188,7 @@ def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_yaw_rad: f
     palm_z = g.finger_length_m + 0.015
     offw = max(640, cam.rgb_width_px, cam.depth_width_px)
     offh = max(480, cam.rgb_height_px, cam.depth_height_px)
-    start_z = 0.30
+    start_z = g.home_z_m
     return f"""
 <mujoco model="regrasp">
   <compiler angle="radian" autolimits="true"/>

@@ -19,13 +19,7 @@ import numpy as np
 
 import regrasp  # noqa: F401  (MUJOCO_GL)
 from regrasp.evaluate.run import episode_rng
-from regrasp.sim.episode import (
-    approach,
-    clip_to_workspace,
-    first_grasp_pose,
-    fit_cylinder_now,
-    place_object,
-)
+from regrasp.sim.episode import approach, approach_first_grasp, place_object
 from regrasp.sim.objects import load_object_set
 from regrasp.sim.world import World
 
@@ -42,7 +36,7 @@ def _close_displacement(world: World, state: dict, force_n: float) -> float:
     """A close with the pads centred on the object's centre of mass: how far it moved (m)."""
     world.reset_to(state)
     com = world.object_com()
-    world.move_to(clip_to_workspace([com[0], com[1], com[2], 0.0], world.config))
+    approach(world, [com[0], com[1], com[2], 0.0])
     before = world.object_com()
     world.close(force_n)
     return float(np.linalg.norm(world.object_com() - before))
@@ -55,7 +49,7 @@ def measure(world: World, name: str, starts: int) -> dict:
         settle.append(_placement(world, name, rng))
         settled = world.get_state()
         before = world.object_com()
-        approach(world, first_grasp_pose(fit_cylinder_now(world, rng), rng, world.config))
+        approach_first_grasp(world, rng)
         pushed.append(float(np.linalg.norm(world.object_com() - before)))
         close10.append(_close_displacement(world, settled, 10.0))
         close25.append(_close_displacement(world, settled, 25.0))

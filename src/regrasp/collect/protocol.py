@@ -22,9 +22,7 @@ from regrasp.errors import ConfigError
 from regrasp.sim.config import SimConfig
 from regrasp.sim.cylinder import Cylinder
 from regrasp.sim.episode import (
-    approach,
-    first_grasp_pose,
-    fit_cylinder_now,
+    approach_first_grasp,
     gripper_frame_motion,
     place_object,
     regrasp,
@@ -127,8 +125,7 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
     place_object(world, name, rng)
-    cyl = fit_cylinder_now(world, rng)
-    approach(world, first_grasp_pose(cyl, rng, world.config))
+    cyl = approach_first_grasp(world, rng)
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
     obs = world.observe()

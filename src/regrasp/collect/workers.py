@@ -9,10 +9,8 @@ system for ``--backend ray``).
 from __future__ import annotations
 
 import json
-import multiprocessing
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,7 @@ from regrasp.data.shards import (
     write_shard,
 )
 from regrasp.errors import ConfigError
+from regrasp.parallel import map_unordered
 from regrasp.sim.objects import ObjectSet
 
 BACKENDS = ("local", "ray")
@@ -121,6 +120,9 @@ class Collector:
         self.attrs = {"collect_config": cfg.to_dict(), "objects_sha256": objects.content_sha256,
                       "objects_source": objects.source}  # fmt: skip
 
+    def __call__(self, trial_ids: list[int]) -> ChunkSummary:
+        return self.run(trial_ids)
+
     def run(self, trial_ids: list[int]) -> ChunkSummary:
         start = time.perf_counter()
         before = dict(self.world.timings_s)
@@ -145,36 +147,11 @@ class Collector:
         return summary
 
 
-_COLLECTOR: Collector | None = None
-
-
-def _pool_init(objects: ObjectSet, cfg: CollectConfig, out: str,
-               policy_factory: PolicyFactory | None) -> None:  # fmt: skip
-    global _COLLECTOR
-    _COLLECTOR = Collector(objects, cfg, out, policy_factory)
-
-
-def _pool_run(trial_ids: list[int]) -> ChunkSummary:
-    assert _COLLECTOR is not None
-    return _COLLECTOR.run(trial_ids)
-
-
 def run_local(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
               workers: int, policy_factory: PolicyFactory | None = None
               ) -> Iterator[ChunkSummary]:  # fmt: skip
     """Embedded (workers=1, no extra process) or a pool of spawned worker processes."""
-    if workers <= 1:
-        collector = Collector(objects, cfg, str(out), policy_factory)
-        for chunk in chunks:
-            yield collector.run(chunk)
-        return
-    ctx = multiprocessing.get_context("spawn")  # EGL and JAX do not survive fork
-    init = (objects, cfg, str(out), policy_factory)
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_pool_init,
-                             initargs=init) as pool:  # fmt: skip
-        futures = [pool.submit(_pool_run, chunk) for chunk in chunks]
-        for future in as_completed(futures):
-            yield future.result()
+    yield from map_unordered(Collector, (objects, cfg, str(out), policy_factory), chunks, workers)
 
 
 def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,

@@ -288,13 +288,12 @@ def run_analyses(out: Path, model_dir: Path | None = None, no_pose_dir: Path | N
             raise FileNotFoundError(f"{f}: no episodes (written by `regrasp evaluate`)")
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, Any] = {}
+    ranges = model_ranges(model_dir) if model_dir is not None else None  # read once
     if model_dir is not None:
         _, scorer, states = held_out_states(model_dir)  # once for both sweeps
-        ranges = model_ranges(model_dir)
         results["force_sweep"] = force_sweep(scorer, states, out / "force_sweep.png", ranges)
         results["height_sweep"] = height_sweep(scorer, states, out / "height_sweep.png", ranges)
     if episode_files:
-        ranges = model_ranges(model_dir) if model_dir is not None else None
         results["action_histograms"] = action_histograms(
             episode_files, out / "action_histograms.png", policy, ranges
         )

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import copy
 import json
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -29,15 +27,10 @@ from regrasp import fileio
 from regrasp.errors import ConfigError, RegraspError
 from regrasp.evaluate.episode import run_placed
 from regrasp.evaluate.run import episode_rng
+from regrasp.parallel import map_unordered
 from regrasp.plan.actions import sample_candidates
 from regrasp.policy.baselines import CylinderPolicy
-from regrasp.sim.episode import (
-    approach,
-    first_grasp_pose,
-    fit_cylinder_now,
-    place_object,
-    regrasp,
-)
+from regrasp.sim.episode import approach_first_grasp, place_object, regrasp
 from regrasp.sim.objects import name_seed
 from regrasp.sim.world import World
 
@@ -89,8 +82,8 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
     cylinder = run_placed(world, baseline, _generator_at(after_placement), cfg.max_regrasps)
     world.reset_to(placed)
     rng = _generator_at(after_placement)  # the learned policy's start, as evaluated
-    approach(world, first_grasp_pose(fit_cylinder_now(world, rng), rng, world.config))
-    s0, obs0 = world.get_state(), world.observe()
+    approach_first_grasp(world, rng)
+    s0 = world.get_state()
     ranges = world.config.action_ranges()
     actions = sample_candidates(np.random.default_rng([cfg.seed, name_seed(name), start, 1]),
                                 cfg.actions, 0, ranges)  # fmt: skip
@@ -103,6 +96,8 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
         "outcomes": [_lifted(world, s0, a[:4], a[4]) for a in actions],
     }
     if policy is not None:
+        world.reset_to(s0)
+        obs0 = world.observe()
         out["predicted"] = policy.score_fn(obs0)(actions).astype(float).tolist()
         choice = policy.act(obs0, rng)
         out["choice"] = [*map(float, choice.motion), float(choice.force_n)]
@@ -144,19 +139,6 @@ class _Measurer:
         return job, measure_start(self.worlds[set_name], name, start, self.cfg, self.policy)
 
 
-_MEASURER: _Measurer | None = None
-
-
-def _pool_init(sets: dict, cfg: OracleConfig, policy_factory) -> None:
-    global _MEASURER
-    _MEASURER = _Measurer(sets, cfg, policy_factory)
-
-
-def _pool_run(job):
-    assert _MEASURER is not None
-    return _MEASURER(job)
-
-
 def _prepare(out: Path, sets: dict, cfg: OracleConfig) -> None:
     """Create or check the run folder: another configuration (other than more starts) or
     other objects is refused rather than mixed."""
@@ -188,22 +170,8 @@ def run_oracle(sets: dict, cfg: OracleConfig, out: Path, workers: int = 1,
     jobs = [(s, name, t) for s, objects in sets.items() for name in objects.names()
             for t in range(cfg.starts) if not part_path(out, s, name, t).is_file()]  # fmt: skip
     with tqdm(total=len(jobs), disable=not progress, desc="oracle", unit="start") as bar:
-        for (s, name, t), result in _results(jobs, sets, cfg, workers, policy_factory):
+        results = map_unordered(_Measurer, (sets, cfg, policy_factory), jobs, workers)
+        for (s, name, t), result in results:
             fileio.write_text(part_path(out, s, name, t), json.dumps(result))
             bar.update(1)
     return write_summary(out, sets, cfg)
-
-
-def _results(jobs: list, sets: dict, cfg: OracleConfig, workers: int, policy_factory):
-    if not jobs:
-        return
-    if workers == 1:
-        measurer = _Measurer(sets, cfg, policy_factory)
-        yield from map(measurer, jobs)
-        return
-    ctx = multiprocessing.get_context("spawn")  # EGL and JAX do not survive fork
-    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_pool_init,
-                             initargs=(sets, cfg, policy_factory)) as pool:  # fmt: skip
-        futures = [pool.submit(_pool_run, job) for job in jobs]
-        for future in as_completed(futures):
-            yield future.result()

@@ -51,17 +51,15 @@ class _StabilityClassifier:
     """The probability that the current grasp holds: the model with a zero action."""
 
     def __init__(self, model):
+        from regrasp.plan.actions import action_vectors
         from regrasp.plan.scoring import FastScorer
 
-        self.scorer = FastScorer(model)
+        self.scorer, self.vectors = FastScorer(model), action_vectors
 
     def __call__(self, obs: dict) -> float:
-        from regrasp.plan.actions import action_vectors
-
         force = float(obs[F.FORCE][0])
-        zero = np.array([[0, 0, 0, 0, force]])
-        return float(self.scorer.probabilities(obs, action_vectors(zero, np.asarray(obs[F.POSE]),
-                                                                   force))[0])  # fmt: skip
+        zero = self.vectors(np.array([[0, 0, 0, 0, force]]), np.asarray(obs[F.POSE]), force)
+        return float(self.scorer.probabilities(obs, zero)[0])
 
 
 def checked_learned_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9):

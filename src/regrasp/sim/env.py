@@ -23,8 +23,7 @@ from regrasp.errors import CommandError
 from regrasp.sim.config import SimConfig
 from regrasp.sim.episode import (
     approach,
-    first_grasp_pose,
-    fit_cylinder_now,
+    approach_first_grasp,
     place_object,
     regrasp,
 )
@@ -109,8 +108,9 @@ class RegraspEnv(gym.Env):
             self.world.reset(name, tuple(pose))
         gripper = options.get("gripper_pose")
         if gripper is None:  # the paper's start: around the fitted cylinder, fingers open
-            gripper = first_grasp_pose(fit_cylinder_now(self.world, rng), rng, self.world.config)
-        approach(self.world, gripper)
+            approach_first_grasp(self.world, rng)
+        else:
+            approach(self.world, gripper)
         self._steps, self._done = 0, False
         return self.world.observe(), self._info()
 

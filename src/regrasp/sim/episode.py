@@ -97,6 +97,15 @@ def approach(world: World, pose) -> None:
     world.move_to(target)
 
 
+def approach_first_grasp(world: World, rng: np.random.Generator) -> Cylinder | None:
+    """The data collection's (and the learned policy's) start: fit the cylinder to what the
+    front depth camera sees, approach ``first_grasp_pose`` around it with open fingers;
+    returns the fit (None: nothing there)."""
+    cyl = fit_cylinder_now(world, rng)
+    approach(world, first_grasp_pose(cyl, rng, world.config))
+    return cyl
+
+
 def fit_cylinder_now(world: World, rng: np.random.Generator) -> Cylinder | None:
     """The cylinder fitted to what the front depth camera sees now (None: nothing there)."""
     return fitted_cylinder(world.scene_point_cloud(), world.front_camera_pose()[0], rng)

@@ -17,6 +17,7 @@ from regrasp.sim.config import CALIBRATIONS, SimConfig, with_tactile_resolution
 from regrasp.sim.episode import approach, grasp_height_range_m
 from regrasp.sim.montage import montage, tactile_change
 from regrasp.sim.objects import load_object_set
+from regrasp.sim.resting import resting_extent_m
 from regrasp.sim.world import World
 
 
@@ -88,7 +89,7 @@ def run(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     world.reset(spec.name, (0.0, 0.0, 0.0))
     p = world.object_position()
-    top = p[2] + spec.half_extents_m()[2]
+    top = resting_extent_m(spec)[1]
     z = float(np.clip(top * args.height_frac, *grasp_height_range_m(top, config, False)))
     approach(world, [p[0], p[1], z, math.radians(args.yaw_deg)])
     grip = world.close(args.force)

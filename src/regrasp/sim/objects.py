@@ -94,7 +94,7 @@ class ObjectSpec:
     def bounds_m(self) -> tuple[np.ndarray, np.ndarray]:
         """(min, max) corners of the bounding box in the object frame (m)."""
         if self.shape == "mesh":
-            vertices = _mesh_vertices(self.mesh_path) * np.asarray(self.mesh_scale)
+            vertices = mesh_vertices(self.mesh_path) * np.asarray(self.mesh_scale)
             return vertices.min(axis=0), vertices.max(axis=0)
         if self.shape == "compound":
             corners = [_part_bounds(p) for p in self.parts]
@@ -151,13 +151,13 @@ def _part_bounds(part: PartSpec) -> tuple[np.ndarray, np.ndarray]:
         half = np.array([s[0], s[0], s[1] + s[0]])
     else:  # pragma: no cover - validated before
         raise ValueError(part.shape)
-    rot = _quat_to_mat(part.quat)
+    rot = quat_to_mat(part.quat)
     extent = np.abs(rot) @ half
     pos = np.asarray(part.pos)
     return pos - extent, pos + extent
 
 
-def _quat_to_mat(q: tuple[float, ...]) -> np.ndarray:
+def quat_to_mat(q: tuple[float, ...]) -> np.ndarray:
     w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
     return np.array(
         [
@@ -171,7 +171,7 @@ def _quat_to_mat(q: tuple[float, ...]) -> np.ndarray:
 _MESH_CACHE: dict[Path, np.ndarray] = {}
 
 
-def _mesh_vertices(path: Path | None) -> np.ndarray:
+def mesh_vertices(path: Path | None) -> np.ndarray:
     import trimesh
 
     assert path is not None
@@ -262,7 +262,7 @@ def _parse_mesh(ctx: _Field, raw: dict, base_dir: Path | None) -> tuple[Path, tu
     if mesh_path.suffix.lower() not in (".obj", ".stl"):
         raise ctx.fail("mesh", f"must be an .obj or .stl file, got {mesh_path.name}")
     try:
-        _mesh_vertices(mesh_path)
+        mesh_vertices(mesh_path)
     except Exception as exc:  # trimesh raises many kinds
         raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
     if "scale" not in raw:

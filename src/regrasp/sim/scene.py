@@ -35,7 +35,12 @@ def look_at_xyaxes(pos, target, up=(0.0, 0.0, 1.0)) -> str:
 
 
 DEFAULT_PATCH_RADIUS_M = 0.003  # torsional friction before a contact patch has been measured
-ROLLING_FRICTION = 1e-4
+ROLLING_FRICTION = 1e-4  # pad-object pairs: the pads do not roll on the object
+# Rolling resistance of an object on the table, as a dimensionless coefficient c (resisting
+# torque = c * R * N): 0.015, the upper end for rubber tyres on concrete (Engineering Toolbox,
+# "Rolling Resistance": 0.01-0.015), for household objects of plastic, rubber and cloth on a
+# hard table. MuJoCo takes the length c * R, with R the object's smallest half-extent.
+ROLLING_RESISTANCE = 0.015
 # Contact bits: objects 1, pads 2, table/floor and the finger links both. Pads meet objects only
 # through the explicit <pair>s below, whose friction the world sets from the measured patch.
 CONTACT_OBJECT, CONTACT_PAD, CONTACT_ALL = 1, 2, 3
@@ -44,7 +49,8 @@ CONTACT_OBJECT, CONTACT_PAD, CONTACT_ALL = 1, 2, 3
 def object_friction(spec: ObjectSpec) -> str:
     """Sliding, torsional and rolling friction against the table and the finger links.
     Torsional friction is a length in MuJoCo: mu times an effective patch radius."""
-    return _fmt([spec.friction, spec.friction * DEFAULT_PATCH_RADIUS_M, ROLLING_FRICTION])
+    rolling_m = ROLLING_RESISTANCE * float(spec.half_extents_m().min())
+    return _fmt([spec.friction, spec.friction * DEFAULT_PATCH_RADIUS_M, rolling_m])
 
 
 def pad_pair_friction(mu: float, patch_radius_m: float) -> list[float]:
@@ -75,11 +81,12 @@ def _primitive_geom(
     return f"<geom {attrs} {extra}/>"
 
 
-def object_xml(spec: ObjectSpec, pos_m, yaw_rad: float) -> tuple[str, str]:
-    """(asset XML, body XML) of the object; its frame is the bounding-box centre."""
+def object_xml(spec: ObjectSpec, pos_m, quat) -> tuple[str, str]:
+    """(asset XML, body XML) of the object at ``pos_m`` turned by ``quat`` (w x y z); its frame
+    is the bounding-box centre."""
     rgba = _fmt(spec.color)
     contact = (
-        f'group="{GROUP_OBJECT}" priority="1" condim="4" friction="{object_friction(spec)}" '
+        f'group="{GROUP_OBJECT}" priority="1" condim="6" friction="{object_friction(spec)}" '
         f'contype="{CONTACT_OBJECT}" conaffinity="{CONTACT_OBJECT}" '
         f'solref="{object_solref(spec)}" solimp="0.95 0.99 0.001" rgba="{rgba}"'
     )
@@ -122,7 +129,6 @@ def object_xml(spec: ObjectSpec, pos_m, yaw_rad: float) -> tuple[str, str]:
             [half[1] ** 2 + half[2] ** 2, half[0] ** 2 + half[2] ** 2, half[0] ** 2 + half[1] ** 2]
         )
     )
-    quat = [np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)]
     body = (
         f'<body name="object" pos="{_fmt(pos_m)}" quat="{_fmt(quat)}">'
         f'<freejoint name="object"/>'
@@ -181,10 +187,10 @@ def _finger_xml(side: str, cfg: SimConfig) -> str:
       </body>"""
 
 
-def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_yaw_rad: float) -> str:
-    """The whole scene for one object placed at ``object_pos_m`` with yaw ``object_yaw_rad``."""
+def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_quat) -> str:
+    """The whole scene for one object placed at ``object_pos_m``, turned by ``object_quat``."""
     g, cam = cfg.gripper, cfg.camera
-    asset, body = object_xml(spec, object_pos_m, object_yaw_rad)
+    asset, body = object_xml(spec, object_pos_m, object_quat)
     palm_z = g.finger_length_m + 0.015
     offw = max(640, cam.rgb_width_px, cam.depth_width_px)
     offh = max(480, cam.rgb_height_px, cam.depth_height_px)
@@ -249,13 +255,12 @@ def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_yaw_rad: f
              biastype="affine" forcerange="-30 30"/>
   </actuator>
   <keyframe>
-    <key name="home" qpos="{_home_qpos(start_z, g.max_opening_m / 2, object_pos_m, object_yaw_rad)}"
+    <key name="home" qpos="{_home_qpos(start_z, g.max_opening_m / 2, object_pos_m, object_quat)}"
          ctrl="0 0 {start_z:g} 0 0 0"/>
   </keyframe>
 </mujoco>
 """
 
 
-def _home_qpos(z: float, half_open: float, pos, yaw: float) -> str:
-    quat = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+def _home_qpos(z: float, half_open: float, pos, quat) -> str:
     return _fmt([0.0, 0.0, z, 0.0, half_open, half_open, *pos, *quat])

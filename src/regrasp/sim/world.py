@@ -21,9 +21,10 @@ from regrasp.fields import SIDES
 from regrasp.sim.camera import Intrinsics
 from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
 from regrasp.sim.gelsight import GelSight
-from regrasp.sim.objects import ObjectSet, ObjectSpec
+from regrasp.sim.objects import ObjectSet, ObjectSpec, quat_to_mat
 from regrasp.sim.render import OffscreenRenderer
 from regrasp.sim.replay import Replay
+from regrasp.sim.resting import resting_extent_m, resting_quat, yawed
 from regrasp.sim.scene import DEFAULT_PATCH_RADIUS_M, build_mjcf, pad_pair_friction
 from regrasp.sim.sensing import Grip, Sensing
 
@@ -77,7 +78,8 @@ class World(Sensing, Replay):
         object_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
         gripper_pose: tuple[float, float, float, float] | None = None,
     ) -> None:
-        """Place ``object_name`` upright at (x, y, yaw) on the table, the open gripper above it."""
+        """Set ``object_name`` down at (x, y, yaw) on the table in its resting orientation
+        (``regrasp.sim.resting``: upright when that is stable), the open gripper above it."""
         spec = self.objects.get(object_name)
         x, y, yaw = (float(v) for v in object_pose)
         ws = self.config.workspace
@@ -89,8 +91,9 @@ class World(Sensing, Replay):
             raise CommandError(f"object position ({x:.3f}, {y:.3f}) m is outside the workspace")
         if gripper_pose is not None:
             self.check_pose(gripper_pose)
-        pos = (x, y, float(spec.half_extents_m()[2]) + 1e-4)  # frame = bounding-box centre
-        xml = build_mjcf(self.config, spec, pos, yaw)
+        pos = (x, y, resting_extent_m(spec)[0] + 1e-4)  # frame = bounding-box centre
+        self._rest_quat = np.asarray(resting_quat(spec))
+        xml = build_mjcf(self.config, spec, pos, yawed(self._rest_quat, yaw))
         model = mujoco.MjModel.from_xml_string(xml)
         self.close_renderer()
         self.model, self.data, self._object = model, mujoco.MjData(model), spec
@@ -188,9 +191,11 @@ class World(Sensing, Replay):
         return self.data.xquat[self._obj_body].copy()
 
     def object_tilt_rad(self) -> float:
-        """Angle between the object's z axis and the world's vertical."""
+        """How far the object has tipped from its resting orientation: the angle between the
+        world's vertical and the object axis that was vertical when it was set down."""
         self._require_reset()
-        zz = self.data.xmat[self._obj_body].reshape(3, 3)[2, 2]
+        rest_up = quat_to_mat(self._rest_quat)[2]  # the world z axis in the object frame
+        zz = float(self.data.xmat[self._obj_body].reshape(3, 3)[2] @ rest_up)
         return float(math.acos(max(-1.0, min(1.0, zz))))
 
     def object_in_workspace(self) -> bool:

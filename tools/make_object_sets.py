@@ -129,6 +129,20 @@ def compound_parts(rng: np.random.Generator, w: float, h: float) -> list[dict]:
     ]
 
 
+# What the test objects are made of, for the depth camera (regrasp.sim.depth_sensor): glazed
+# ceramic, metal, glass and smooth plastic are glossy; paper, card, foam, cloth, wood and stone
+# matte. None is `transparent`: a wholly clear object is invisible to the front camera from
+# its 30 degree elevation (no Fresnel return reaches it), while the paper's Kinect did find
+# the water bottle (its label and cap) and the spice jar (its contents). Training objects are
+# random primitives: matte.
+MATERIAL = {
+    "green_tea_cup": "glossy", "soda_can": "glossy", "tennis_tin": "glossy",
+    "spice_jar": "glossy", "water_bottle": "glossy", "lotion_bottle": "glossy",
+    "slippery_bottle": "glossy", "rubber_duck": "glossy", "mug": "glossy", "marker": "glossy",
+    "glue_stick": "glossy", "top_heavy_can": "glossy",
+}  # fmt: skip
+
+
 def easy_objects(rng: np.random.Generator) -> list[dict]:
     m = [g / 1000 for g in EASY_MASSES_G]
     objs = [
@@ -211,6 +225,8 @@ def easy_objects(rng: np.random.Generator) -> list[dict]:
     ]
     for o in objs:
         o["rgba"] = colour(rng)
+        if o["name"] in MATERIAL:
+            o["material"] = MATERIAL[o["name"]]
     return objs
 
 
@@ -312,6 +328,8 @@ def hard_objects(rng: np.random.Generator) -> list[dict]:
     ]
     for o in objs:
         o["rgba"] = colour(rng)
+        if o["name"] in MATERIAL:
+            o["material"] = MATERIAL[o["name"]]
     return objs
 
 

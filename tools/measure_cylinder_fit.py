@@ -1,44 +1,86 @@
-"""Cylinder-fit accuracy against the simulator's object poses, for each built-in set.
+"""The cylinder fit's error with the exact depth render and with the Kinect v2 model.
 
-.venv/bin/python tools/measure_cylinder_fit.py      # the figures in docs/dataset.md
+For the evaluation's first placements of each object: the fitted centre's horizontal distance
+from the object's true centre (its bounding-box centre on the table) and the fitted height's
+error against the true top. ``.venv/bin/python tools/measure_cylinder_fit.py [--objects
+easy hard] [--starts 5]``; prints a markdown table (median and largest, mm; misses).
 """
 
 from __future__ import annotations
 
+import argparse
+from dataclasses import replace
+
 import numpy as np
 
 import regrasp  # noqa: F401  (MUJOCO_GL)
-from regrasp.sim.cylinder import fit_cylinder
+from regrasp.evaluate.run import episode_rng
+from regrasp.sim.cylinder import fitted_cylinder
+from regrasp.sim.episode import place_object
 from regrasp.sim.objects import load_object_set
+from regrasp.sim.resting import resting_extent_m
 from regrasp.sim.world import World
 
 
-def main() -> None:
-    for name in ("train", "easy", "hard"):
-        objects = load_object_set(name)
-        world = World(objects)
-        rng = np.random.default_rng(0)
-        plain, corrected, height = [], [], []
-        for obj in objects.objects:
-            x, y = rng.uniform(-0.1, 0.1, 2)
-            world.reset(obj.name, (x, y, rng.uniform(-np.pi, np.pi)))
-            if not world.object_in_workspace():
+def fit_errors_mm(world: World, name: str, starts: int) -> dict[str, list[float]]:
+    """Per placement: (centre error, height error) in mm for the exact and the Kinect depth;
+    NaN where the fit found nothing."""
+    out: dict[str, list[float]] = {"exact_xy": [], "kinect_xy": [], "exact_h": [],
+                                   "kinect_h": []}  # fmt: skip
+    top = resting_extent_m(world.objects.get(name))[1]
+    for t in range(starts):
+        rng = episode_rng(0, name, t)
+        place_object(world, name, rng)
+        truth = world.object_position()[:2]
+        pos, mat = world.front_camera_pose()
+        for kind, exact in (("exact", True), ("kinect", False)):
+            from regrasp.sim.camera import depth_to_points
+
+            depth = world.front_depth(show_gripper=False, exact=exact)
+            pts = depth_to_points(depth, world.depth_intrinsics, pos, mat)
+            cyl = fitted_cylinder(pts[depth.reshape(-1) < 2.0], pos, np.random.default_rng(t))
+            if cyl is None:
+                out[f"{kind}_xy"].append(float("nan"))
+                out[f"{kind}_h"].append(float("nan"))
                 continue
-            p = world.object_position()
-            cloud, cam = world.scene_point_cloud(), world.front_camera_pose()[0]
-            c0 = fit_cylinder(cloud, np.random.default_rng(1))
-            c1 = fit_cylinder(cloud, np.random.default_rng(1), cam)
-            plain.append(np.hypot(c0.centre_x_m - p[0], c0.centre_y_m - p[1]))
-            corrected.append(np.hypot(c1.centre_x_m - p[0], c1.centre_y_m - p[1]))
-            if world.object_tilt_rad() < 0.05:
-                height.append(abs(c1.height_m - (p[2] + obj.half_extents_m()[2])))
-        mm = 1000
-        print(
-            f"{name}: {len(corrected)} objects; centre error median {np.median(corrected) * mm:.1f}"
-            f" mm, p90 {np.percentile(corrected, 90) * mm:.1f} mm (plain median: "
-            f"{np.median(plain) * mm:.1f} mm); height error p90 "
-            f"{np.percentile(height, 90) * mm:.2f} mm over {len(height)} upright objects"
-        )
+            err = np.hypot(cyl.centre_x_m - truth[0], cyl.centre_y_m - truth[1])
+            out[f"{kind}_xy"].append(float(err) * 1000)
+            out[f"{kind}_h"].append(float(cyl.height_m - top) * 1000)
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--objects", nargs="+", default=["easy", "hard"])
+    p.add_argument("--starts", type=int, default=5)
+    args = p.parse_args()
+    print("| set | object | material | centre error exact / Kinect (median, max mm) | "
+          "height error exact / Kinect (median mm) | no fit (Kinect) |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    pooled: dict[str, list[float]] = {}
+    for set_name in args.objects:
+        objects = load_object_set(set_name)
+        world = World(objects, replace(World(objects).config))
+        for name in objects.names():
+            e = fit_errors_mm(world, name, args.starts)
+            for k, v in e.items():
+                pooled.setdefault(k, []).extend(v)
+
+            def med(k: str, fn=np.nanmedian) -> str:
+                v = np.asarray(e[k])
+                return "-" if np.all(np.isnan(v)) else f"{fn(v):.1f}"
+
+            misses = int(np.isnan(e["kinect_xy"]).sum())
+            print(f"| {set_name} | {name} | {objects.get(name).material} | "
+                  f"{med('exact_xy')}, {med('exact_xy', np.nanmax)} / {med('kinect_xy')}, "
+                  f"{med('kinect_xy', np.nanmax)} | {med('exact_h')} / {med('kinect_h')} | "
+                  f"{misses}/{args.starts} |")  # fmt: skip
+        world.close_renderer()
+    for kind in ("exact", "kinect"):
+        xy = np.asarray(pooled[f"{kind}_xy"])
+        print(f"all, {kind}: centre error median {np.nanmedian(xy):.1f} mm, 90th percentile "
+              f"{np.nanpercentile(xy, 90):.1f} mm, max {np.nanmax(xy):.1f} mm, "
+              f"no fit {int(np.isnan(xy).sum())}/{len(xy)}")  # fmt: skip
 
 
 if __name__ == "__main__":

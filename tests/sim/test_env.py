@@ -49,7 +49,9 @@ def test_gymnasium_check_env(env):
 
 
 def test_observations_match_spec_vary_and_do_not_share_memory(env):
-    obs0, info = env.reset(seed=2, options={"object": "cup"})
+    # seed 2 starts 1.3 cm off the cup's axis at a pad edge, where the close squeezes it
+    # out (a known artefact: docs/sim.md); this test is about the observations.
+    obs0, info = env.reset(seed=3, options={"object": "cup"})
     _assert_obs_valid(env, obs0)
     assert info["object"] == "cup"
     assert obs0["force"][0] == 0.0  # starts with open fingers

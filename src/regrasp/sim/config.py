@@ -26,6 +26,7 @@ class GripperConfig:
     max_force_n: float = 25.0
     close_speed_m_s: float = 0.04  # per finger; WSG-50 grasps at up to 420 mm/s, slower is gentler
     open_speed_m_s: float = 0.08
+    max_speed_m_s: float = 0.42  # WSG-50 finger speed limit (5-420 mm/s), also when grasping
     finger_length_m: float = 0.075  # pad centre to palm
     pad_half_w_m: float = 0.012  # sensor area 24 x 18 mm (paper), horizontal
     pad_half_h_m: float = 0.009  # vertical
@@ -73,6 +74,9 @@ class CameraConfig:
     fovy_deg: float = 50.0
     pos_m: tuple[float, float, float] = (0.48, 0.0, 0.32)
     target_m: tuple[float, float, float] = (0.0, 0.0, 0.04)
+    # Depth as a Kinect v2 reports it (noise, flying pixels, no returns on dark, glossy and
+    # clear surfaces: regrasp.sim.depth_sensor); False gives the renderer's exact depth.
+    kinect_depth: bool = True
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ from regrasp.errors import ConfigError, RegraspError, UnknownNameError
 
 PRIMITIVE_SHAPES = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 SHAPES = PRIMITIVE_SHAPES + ("mesh", "compound")
+# Surface classes for the depth camera (regrasp.sim.depth_sensor says what each returns).
+MATERIALS = ("matte", "dark", "glossy", "transparent")
 SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 3}
 BUILTIN_SETS = ("train", "easy", "hard")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
@@ -37,6 +39,7 @@ _OBJECT_KEYS = {
     "friction",
     "softness",
     "rgba",
+    "material",
 }
 _PART_KEYS = {"shape", "size", "pos", "quat"}
 
@@ -76,6 +79,7 @@ class ObjectSpec:
     mesh_path: Path | None = None
     mesh_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
     parts: tuple[PartSpec, ...] = ()
+    material: str = "matte"  # what the depth camera sees: regrasp.sim.depth_sensor.MATERIALS
 
     @property
     def color(self) -> tuple[float, float, float, float]:
@@ -297,6 +301,9 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     friction = ctx.number("friction", raw["friction"], lo=0.0)
     softness = ctx.number("softness", raw.get("softness", 0.0), lo=0.0, lo_open=False, hi=1.0)
     com = ctx.vector("com", raw.get("com", [0, 0, 0]), 3)
+    material = raw.get("material", "matte")
+    if material not in MATERIALS:
+        raise ctx.fail("material", f"must be one of {' | '.join(MATERIALS)}, got {material!r}")
     rgba = None
     if "rgba" in raw:
         rgba = ctx.vector("rgba", raw["rgba"], 4, lo=0.0, hi=1.0)
@@ -330,6 +337,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
         mesh_path=mesh_path,
         mesh_scale=scale,
         parts=parts,  # type: ignore[arg-type]
+        material=material,
     )
 
 

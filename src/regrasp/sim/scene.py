@@ -17,6 +17,7 @@ PAD_THICKNESS_M = 0.004
 GEL_CAMERA_BACKOFF_M = 0.010  # the GelSight depth camera sits this far behind the gel surface
 FINGER_THICKNESS_M = 0.010
 OBJECT_GEOM_PREFIX = "object_geom"
+TABLE_HALF_SIZE_M = 0.5
 DEPTH_NEAR_M, DEPTH_FAR_M = 0.001, 4.0  # clip planes (model extent is 1 m): depth <= 4 m
 
 
@@ -214,8 +215,9 @@ def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_quat) -> s
   </asset>
   <worldbody>
     <light pos="0.3 0.3 1.2" dir="-0.25 -0.25 -1" diffuse="0.6 0.6 0.6"/>
-    <geom name="table" type="box" size="0.5 0.5 0.025" pos="0 0 -0.025" material="table"
-          group="{GROUP_TABLE}" contype="{CONTACT_ALL}" conaffinity="{CONTACT_ALL}"/>
+    <geom name="table" type="box" size="{TABLE_HALF_SIZE_M:g} {TABLE_HALF_SIZE_M:g} 0.025"
+          pos="0 0 -0.025" material="table" group="{GROUP_TABLE}"
+          contype="{CONTACT_ALL}" conaffinity="{CONTACT_ALL}"/>
     <geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.8" group="{GROUP_TABLE}"
           rgba="0.3 0.3 0.3 1" contype="{CONTACT_ALL}" conaffinity="{CONTACT_ALL}"/>
     <camera name="front" pos="{_fmt(cam.pos_m)}" xyaxes="{look_at_xyaxes(cam.pos_m, cam.target_m)}"

@@ -5,6 +5,7 @@ A mixin of ``World`` (which owns the MuJoCo model, the renderers and the sensor 
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import mujoco
@@ -13,9 +14,16 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.fields import SIDES
 from regrasp.sim.camera import depth_to_points, object_points
+from regrasp.sim.depth_sensor import kinect_depth
 from regrasp.sim.gelsight import contact_mask
 from regrasp.sim.render import geom_groups
-from regrasp.sim.scene import GROUP_GRIPPER, GROUP_OBJECT, GROUP_TABLE
+from regrasp.sim.scene import (
+    DEPTH_FAR_M,
+    GROUP_GRIPPER,
+    GROUP_OBJECT,
+    GROUP_TABLE,
+    TABLE_HALF_SIZE_M,
+)
 
 
 @dataclass(frozen=True)
@@ -95,15 +103,30 @@ class Sensing:
         with self._timed("camera"):
             return self._renderer.rgb(self.data, "front", c.rgb_height_px, c.rgb_width_px, groups)
 
-    def front_depth(self, show_gripper: bool = True) -> np.ndarray:
-        """Metric depth (m) of the front camera; without the gripper for point clouds."""
+    def front_depth(self, show_gripper: bool = True, exact: bool = False) -> np.ndarray:
+        """Metric depth (m) of the front camera; without the gripper for point clouds. As a
+        Kinect v2 reports it (``regrasp.sim.depth_sensor``) unless ``exact`` or the camera
+        config's ``kinect_depth`` is off; its noise is seeded by the world's state."""
         self._require_reset()
         c = self.config.camera
         groups = (GROUP_OBJECT, 1, GROUP_TABLE) + ((GROUP_GRIPPER,) if show_gripper else ())
+        size = (c.depth_height_px, c.depth_width_px)
         with self._timed("camera"):
-            return self._renderer.depth(
-                self.data, "front", c.depth_height_px, c.depth_width_px, geom_groups(*groups)
-            )
+            depth = self._renderer.depth(self.data, "front", *size, geom_groups(*groups))
+            if exact or not c.kinect_depth:
+                return depth
+            alone = self._renderer.depth(self.data, "front", *size, geom_groups(GROUP_OBJECT))
+            pos, mat = self.front_camera_pose()
+            return kinect_depth(depth, alone, self.object.material, self.depth_intrinsics, pos,
+                                mat, DEPTH_FAR_M, TABLE_HALF_SIZE_M,
+                                self._frame_rng("front_depth"))  # fmt: skip
+
+    def _frame_rng(self, stream: str) -> np.random.Generator:
+        """A generator for one sensor frame, a function of the world's state (object, where
+        it was put, simulated time, gripper pose): the same state gives the same frame."""
+        key = repr((stream, self.object.name, self._object_pose, round(float(self.data.time), 6),
+                    np.round(self.data.qpos, 6).tolist()))  # fmt: skip
+        return np.random.default_rng(int.from_bytes(hashlib.sha256(key.encode()).digest()[:16]))
 
     def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(position (3,), orientation (3, 3)) of the front camera in the world."""

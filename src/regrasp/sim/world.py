@@ -16,7 +16,7 @@ from contextlib import contextmanager
 import mujoco
 import numpy as np
 
-from regrasp.errors import CommandError
+from regrasp.errors import CommandError, ConfigError
 from regrasp.fields import SIDES
 from regrasp.sim.camera import Intrinsics
 from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
@@ -45,6 +45,10 @@ class World(Sensing, Replay):
     def __init__(self, objects: ObjectSet, config: SimConfig | None = None):
         self.config = config or SimConfig()
         self.config.validate()
+        g = self.config.gripper
+        if FINGER_KV_NS_M * g.max_speed_m_s < g.max_force_n:
+            raise ConfigError("gripper max_speed_m_s", f"must be at least max_force_n / "
+                              f"{FINGER_KV_NS_M:g} N s/m for the grasp to reach its force")  # fmt: skip
         self.objects = objects
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
@@ -273,13 +277,14 @@ class World(Sensing, Replay):
         self._set_finger_force_limit(limit_n)
         self.data.ctrl[acts] = speed_m_s
 
-    def _finger_force(self, force_n: float) -> None:
-        """Pure force control: each finger presses towards the other with ``force_n``."""
-        acts = self._act_fingers
-        self.model.actuator_gainprm[acts, 0] = 1.0
-        self.model.actuator_biasprm[acts, 2] = 0.0
-        self._set_finger_force_limit(max(force_n, 1e-6))
-        self.data.ctrl[acts] = -force_n
+    def _finger_grasp_force(self, force_n: float) -> None:
+        """The WSG-50's grasp: each finger presses towards the other with ``force_n`` and
+        never moves faster than the gripper's top speed. A velocity servo at that speed,
+        saturated at the force: stalled on the object (servo force 60 N s/m x 0.42 m/s =
+        25.2 N >= the commanded force) a finger presses with exactly ``force_n``; if the object
+        slips out the fingers follow at no more than 0.42 m/s instead of accelerating freely
+        (a pure force command flung a squeezed-out 215 g cup at 0.9 m/s)."""
+        self._finger_velocity(-self.config.gripper.max_speed_m_s, max(force_n, 1e-6))
 
     def _servo_to(self, target: np.ndarray) -> None:
         """Minimum-jerk motion of the servo set-points from where they are to ``target``."""
@@ -333,7 +338,7 @@ class World(Sensing, Replay):
         start_n = FINGER_KV_NS_M * self.config.gripper.close_speed_m_s
         n = max(1, int(round(FORCE_RAMP_S / CONTROL_DT_S)))
         for k in range(1, n + 1):
-            self._finger_force(min(force_n, start_n) + (k / n) * max(0.0, force_n - start_n))
+            self._finger_grasp_force(min(force_n, start_n) + (k / n) * max(0.0, force_n - start_n))
             self._step_for(CONTROL_DT_S)
         self._step_for(SETTLE_S)
         self._update_pad_friction()

@@ -7,12 +7,14 @@ objects:
   mass: 0.215
   friction: 0.8
   rgba: [0.7862, 0.6833, 0.197, 1.0]
+  material: glossy
 - name: soda_can
   shape: cylinder
   size: [0.033, 0.061]
   mass: 0.16
   friction: 0.6
   rgba: [0.7352, 0.5901, 0.2944, 1.0]
+  material: glossy
 - name: foam_block
   shape: box
   size: [0.03, 0.025, 0.04]
@@ -32,6 +34,7 @@ objects:
   mass: 0.125
   friction: 0.7
   rgba: [0.2605, 0.294, 0.2308, 1.0]
+  material: glossy
 - name: toy_ball
   shape: sphere
   size: [0.035]
@@ -44,6 +47,7 @@ objects:
   mass: 0.135
   friction: 0.6
   rgba: [0.2546, 0.2506, 0.6713, 1.0]
+  material: glossy
 - name: sponge
   shape: box
   size: [0.045, 0.03, 0.02]
@@ -63,12 +67,14 @@ objects:
     size: [0.014, 0.02]
     pos: [0, 0, 0.07]
   rgba: [0.2376, 0.3165, 0.7788, 1.0]
+  material: glossy
 - name: lotion_bottle
   shape: mesh
   mass: 0.14
   friction: 0.6
   mesh: meshes/lotion_bottle.obj
   rgba: [0.4973, 0.4248, 0.7373, 1.0]
+  material: glossy
 - name: paper_cup
   shape: mesh
   mass: 0.01

@@ -27,6 +27,7 @@ objects:
   mass: 0.195
   friction: 0.15
   rgba: [0.8948, 0.3625, 0.3587, 1.0]
+  material: glossy
 - name: small_die
   shape: box
   size: [0.011, 0.011, 0.011]
@@ -46,6 +47,7 @@ objects:
     size: [0.02]
     pos: [0.02, 0, 0.035]
   rgba: [0.2601, 0.859, 0.1401, 1.0]
+  material: glossy
 - name: mug
   shape: compound
   mass: 0.085
@@ -59,6 +61,7 @@ objects:
     size: [0.008, 0.012, 0.028]
     pos: [0.048, 0, 0]
   rgba: [0.5556, 0.447, 0.4847, 1.0]
+  material: glossy
 - name: marker
   shape: compound
   mass: 0.038
@@ -69,6 +72,7 @@ objects:
     pos: [0, 0, 0]
     quat: [0.7071068, 0.0, 0.7071068, 0.0]
   rgba: [0.7759, 0.2966, 0.4915, 1.0]
+  material: glossy
 - name: rock
   shape: mesh
   mass: 0.165
@@ -81,6 +85,7 @@ objects:
   mass: 0.065
   friction: 0.25
   rgba: [0.9444, 0.1184, 0.4915, 1.0]
+  material: glossy
 - name: top_heavy_can
   shape: cylinder
   size: [0.033, 0.065]
@@ -88,6 +93,7 @@ objects:
   friction: 0.35
   com: [0.01, 0.0, 0.04]
   rgba: [0.7788, 0.8871, 0.2695, 1.0]
+  material: glossy
 - name: stress_ball
   shape: sphere
   size: [0.025]

@@ -32,18 +32,31 @@ def _placement(world: World, name: str, rng: np.random.Generator) -> float:
     return float(np.hypot(*(world.object_position()[:2] - (x, y))))
 
 
-def _close_displacement(world: World, state: dict, force_n: float) -> float:
-    """A close with the pads centred on the object's centre of mass: how far it moved (m)."""
+def _close_displacement(world: World, state: dict, force_n: float) -> tuple[float, float]:
+    """A close with the pads centred on the object's centre of mass: how far it moved (m)
+    and the largest translational kinetic energy it had during the close (J, sampled every
+    10 ms of simulated time)."""
     world.reset_to(state)
     com = world.object_com()
     approach(world, [com[0], com[1], com[2], 0.0])
     before = world.object_com()
-    world.close(force_n)
-    return float(np.linalg.norm(world.object_com() - before))
+    mass, peak = world.object.mass_kg, [0.0]
+
+    def sample(w: World) -> None:
+        dof = w.model.body_dofadr[w._obj_body]
+        v = w.data.qvel[dof : dof + 3]
+        peak[0] = max(peak[0], 0.5 * mass * float(v @ v))
+
+    world.frame_hook, world.frame_interval_s = sample, 0.01
+    try:
+        world.close(force_n)
+    finally:
+        world.frame_hook, world.frame_interval_s = None, 0.1
+    return float(np.linalg.norm(world.object_com() - before)), peak[0]
 
 
 def measure(world: World, name: str, starts: int) -> dict:
-    settle, pushed, close10, close25 = [], [], [], []
+    settle, pushed, close10, close25, energy = [], [], [], [], []
     for t in range(starts):
         rng = episode_rng(0, name, t)
         settle.append(_placement(world, name, rng))
@@ -51,11 +64,15 @@ def measure(world: World, name: str, starts: int) -> dict:
         before = world.object_com()
         approach_first_grasp(world, rng)
         pushed.append(float(np.linalg.norm(world.object_com() - before)))
-        close10.append(_close_displacement(world, settled, 10.0))
-        close25.append(_close_displacement(world, settled, 25.0))
+        for force_n, moved in ((10.0, close10), (25.0, close25)):
+            dist, kinetic = _close_displacement(world, settled, force_n)
+            moved.append(dist)
+            energy.append(kinetic)
     cm = {"settle_cm": settle, "approach_cm": pushed, "close_10n_cm": close10,
           "close_25n_cm": close25}  # fmt: skip
-    return {k: round(float(np.max(v)) * 100, 1) for k, v in cm.items()}
+    out = {k: round(float(np.max(v)) * 100, 1) for k, v in cm.items()}
+    out["close_peak_mj"] = round(float(np.max(energy)) * 1000, 2)
+    return out
 
 
 def main() -> None:
@@ -73,12 +90,14 @@ def main() -> None:
     if args.json:
         print(json.dumps(results, indent=2))
         return
-    print("| set | object | settling | approach | close 10 N | close 25 N |  (largest, cm)")
-    print("|---|---|---|---|---|---|")
+    print("| set | object | settling | approach | close 10 N | close 25 N | close, peak KE (mJ) |"
+          "  (largest, cm)")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
     for set_name, rows in results.items():
         for name, r in rows.items():
-            print(f"| {set_name} | {name} | {r['settle_cm']} | {r['approach_cm']} | "
-                  f"{r['close_10n_cm']} | {r['close_25n_cm']} |")  # fmt: skip
+            cells = [r[k] for k in ("settle_cm", "approach_cm", "close_10n_cm", "close_25n_cm",
+                                    "close_peak_mj")]  # fmt: skip
+            print(f"| {set_name} | {name} | " + " | ".join(map(str, cells)) + " |")
 
 
 if __name__ == "__main__":

@@ -66,7 +66,7 @@ def main() -> None:
             for k, v in e.items():
                 pooled.setdefault(k, []).extend(v)
 
-            def med(k: str, fn=np.nanmedian) -> str:
+            def med(k: str, fn=np.nanmedian, e=e) -> str:
                 v = np.asarray(e[k])
                 return "-" if np.all(np.isnan(v)) else f"{fn(v):.1f}"
 

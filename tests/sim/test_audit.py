@@ -65,3 +65,61 @@ def test_resting_orientation_is_the_potential_minimum():
     # A cylinder whose centre of mass lies outside its footprint falls onto its side.
     up = _up_axis(resting_quat(_spec("cylinder", (0.01, 0.06), com=(0.015, 0.0, 0.0))))
     assert abs(up[2]) < math.sin(math.radians(10))
+
+
+@pytest.fixture(scope="module")
+def probe_world():
+    """A world of probe objects whose physical numbers the tests below state."""
+    from regrasp.sim.objects import ObjectSet
+
+    probes = (
+        # 400 g box at mu 0.25, faces larger than the gel: two pads hold m g = 3.92 N only if
+        # 2 mu F >= m g (1 + a/g): F >= 7.8 N (+ the lift's acceleration).
+        ObjectSpec("slip_box", "box", (0.03, 0.03, 0.06), 0.4, 0.25),
+        # 500 g bar, 12 cm long along x, mu 0.5: grasped d from its centre of mass it pivots
+        # when m g d > the patches' torsional friction 2 (2/3) mu F r (r ~ 9 mm, gel covered):
+        # at 10 N, d > 1.2 cm.
+        ObjectSpec("bar", "box", (0.06, 0.02, 0.03), 0.5, 0.5),
+        # 3.5 cm ball at mu 0.5: the friction cone's half-angle is atan(0.5) = 26.6 degrees.
+        ObjectSpec("slick_ball", "sphere", (0.035,), 0.1, 0.5),
+    )
+    w = World(ObjectSet("probes", probes, "probes"))
+    yield w
+    w.close_renderer()
+
+
+def _hold(world, name, pose, force_n) -> bool:
+    world.reset(name, (0.0, 0.0, 0.0))
+    world.move_to(pose)
+    world.close(force_n)
+    return world.lift_and_hold()
+
+
+def test_translational_slip_when_two_mu_f_is_below_the_weight(probe_world):
+    z = 0.06  # the box's centre of mass; the gel is fully covered
+    assert not _hold(probe_world, "slip_box", [0, 0, z, 0], 6.0)  # 2 mu F = 3.0 N < 3.92 N
+    assert _hold(probe_world, "slip_box", [0, 0, z, 0], 10.0)  # 5.0 N > 3.92 N
+
+
+def test_rotational_slip_off_the_centre_of_mass_not_through_it(probe_world):
+    w = probe_world
+    z = 0.03
+    for d_m, pivots in ((0.0, False), (0.004, False), (0.035, True)):
+        assert _hold(w, "bar", [d_m, 0, z, 0], 10.0), d_m  # held either way ...
+        tilt = math.degrees(w.object_tilt_rad())
+        assert (tilt > 20.0) == pivots, (d_m, tilt)  # ... but turned about the grasp axis
+
+
+def test_squeeze_out_beyond_the_friction_cone_and_force_does_not_help(probe_world):
+    """A flat pad above a ball's equator touches it with its lower edge, where the ball's
+    normal is alpha above horizontal: inside the cone (alpha < 26.6 deg) it holds, outside it
+    is pushed out, at 10 N and at 25 N alike."""
+    w = probe_world
+    r, half_pad = 0.035, 0.009
+
+    def pad_centre_z(alpha_deg: float) -> float:
+        return r + r * math.sin(math.radians(alpha_deg)) + half_pad
+
+    assert _hold(w, "slick_ball", [0, 0, pad_centre_z(12.0), 0], 10.0)
+    for force_n in (10.0, 25.0):
+        assert not _hold(w, "slick_ball", [0, 0, pad_centre_z(40.0), 0], force_n), force_n

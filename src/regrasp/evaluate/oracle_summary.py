@@ -53,6 +53,8 @@ def set_stats(per_object: dict[str, dict]) -> dict:
         values = [r[key] for r in rows if r.get(key) is not None]
         if values:
             out[key] = float(np.mean(values))
+        elif any(key in r for r in rows):  # e.g. no start had both outcomes to rank
+            out[key] = None
     out["rarely_held"] = sorted(n for n, r in per_object.items() if r["best_of_k"] < HELD_FROM)
     return out
 

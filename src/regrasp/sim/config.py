@@ -15,6 +15,7 @@ from regrasp.errors import ConfigError
 TAXIM_FOV_W_MM = 640 * 0.0295
 TAXIM_FOV_H_MM = 480 * 0.0295
 CALIBRATIONS = ("gelsight", "gelsight_mini")
+FINGER_KV_NS_M = 60.0  # the finger drives' velocity-servo gain (N s/m)
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,11 @@ class GripperConfig:
     # tallest built-in object (22 cm) with the pads (9 mm below the centre) clear of it.
     home_z_m: float = 0.30
     lift_height_m: float = 0.10
+    # The lift runs as the Sawyer's Cartesian planner moves by default (Intera SDK motion
+    # waypoint options: 0.6 m/s, 0.6 m/s^2 linear): a trapezoidal velocity profile, so the
+    # grasp also carries the lift's acceleration (about 6% of g), with a step in it.
+    lift_speed_m_s: float = 0.6
+    lift_accel_m_s2: float = 0.6
     hold_s: float = 4.0  # paper: lift and wait in the air for 4 s
 
 
@@ -186,6 +192,9 @@ class SimConfig:
         g = self.gripper
         if not 0 < g.min_force_n < g.max_force_n:
             raise ConfigError("gripper force range", "must satisfy 0 < min_force_n < max_force_n")
+        if FINGER_KV_NS_M * g.max_speed_m_s < g.max_force_n:
+            raise ConfigError("gripper max_speed_m_s", f"must be at least max_force_n / "
+                              f"{FINGER_KV_NS_M:g} N s/m (the grasp's force)")  # fmt: skip
         r = self.regrasp
         if not (r.max_translation_m > 0 and r.max_rotation_deg > 0 and r.placement_tries >= 1):
             raise ConfigError("regrasp", f"needs positive ranges and placement tries, got {r}")

@@ -16,7 +16,7 @@ in docs/sim.md ("Front depth"):
   ``transparent`` (clear plastic and glass: no diffuse return; the light passes through and
   the pixel reads what lies behind, the table, except within ``SPECULAR_LOBE_DEG`` of normal
   incidence, where the surface's Fresnel reflection returns).
-- **Flying pixels**: a pixel next to a depth jump of more than ``EDGE_JUMP_M`` mixes the two
+- **Flying pixels**: a pixel next to a depth jump of more than ``EDGE_JUMP_MM`` mixes the two
   surfaces' returns; it reads w of the way to its neighbour across the jump, w ~ U(0, 0.5).
 
 The noise is drawn from a generator the caller passes (``Sensing`` seeds it from the world's
@@ -35,7 +35,7 @@ from regrasp.sim.objects import MATERIALS
 RELATIVE_ALBEDO = {"matte": 1.0, "dark": 0.2, "glossy": 0.3, "transparent": 0.0}
 MIN_RELATIVE_AMPLITUDE = 0.1  # a matte surface returns up to 84 degrees, a dark one to 60
 SPECULAR_LOBE_DEG = 10.0
-EDGE_JUMP_M = 0.02
+EDGE_JUMP_MM = 20.0
 MAX_FLYING_MIX = 0.5
 assert set(RELATIVE_ALBEDO) == set(MATERIALS)
 OBJECT_MATCH_M = 0.002  # a scene pixel within this of the object-only render is the object's
@@ -84,7 +84,7 @@ def _flying_pixels(depth: np.ndarray, far_m: float, rng: np.random.Generator) ->
     jump = neighbours - depth
     k = np.argmax(np.abs(jump), axis=0)
     other = np.take_along_axis(neighbours, k[None], axis=0)[0]
-    edge = (np.abs(other - depth) > EDGE_JUMP_M) & (other < far_m) & (depth < far_m)
+    edge = (np.abs(other - depth) > EDGE_JUMP_MM / 1000.0) & (other < far_m) & (depth < far_m)
     mix = rng.uniform(0.0, MAX_FLYING_MIX, size=depth.shape)
     out[edge] = depth[edge] + mix[edge] * (other[edge] - depth[edge])
     return out

@@ -277,6 +277,13 @@ def _parse_mesh(ctx: _Field, raw: dict, base_dir: Path | None) -> tuple[Path, tu
     return mesh_path, (ctx.number("scale", s, lo=0.0),) * 3
 
 
+def _parse_material(ctx: _Field, raw: dict) -> str:
+    material = raw.get("material", "matte")
+    if material not in MATERIALS:
+        raise ctx.fail("material", f"must be one of {' | '.join(MATERIALS)}, got {material!r}")
+    return material
+
+
 def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> ObjectSpec:
     """Validate one entry of ``objects:``; ``base_dir`` resolves relative mesh paths."""
     label = f"#{index}"
@@ -301,9 +308,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     friction = ctx.number("friction", raw["friction"], lo=0.0)
     softness = ctx.number("softness", raw.get("softness", 0.0), lo=0.0, lo_open=False, hi=1.0)
     com = ctx.vector("com", raw.get("com", [0, 0, 0]), 3)
-    material = raw.get("material", "matte")
-    if material not in MATERIALS:
-        raise ctx.fail("material", f"must be one of {' | '.join(MATERIALS)}, got {material!r}")
+    material = _parse_material(ctx, raw)
     rgba = None
     if "rgba" in raw:
         rgba = ctx.vector("rgba", raw["rgba"], 4, lo=0.0, hi=1.0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from regrasp.sim.config import TAXIM_FOV_H_MM, SimConfig
+from regrasp.sim.config import FINGER_KV_NS_M, TAXIM_FOV_H_MM, SimConfig
 from regrasp.sim.objects import ObjectSpec
 
 GROUP_OBJECT, GROUP_TABLE, GROUP_GRIPPER = 0, 2, 3
@@ -191,6 +191,7 @@ def _finger_xml(side: str, cfg: SimConfig) -> str:
 def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_quat) -> str:
     """The whole scene for one object placed at ``object_pos_m``, turned by ``object_quat``."""
     g, cam = cfg.gripper, cfg.camera
+    kv = f"{FINGER_KV_NS_M:g}"
     asset, body = object_xml(spec, object_pos_m, object_quat)
     palm_z = g.finger_length_m + 0.015
     offw = max(640, cam.rgb_width_px, cam.depth_width_px)
@@ -249,11 +250,11 @@ def build_mjcf(cfg: SimConfig, spec: ObjectSpec, object_pos_m, object_quat) -> s
     <position name="ee_y" joint="ee_y" kp="4000" kv="200" forcerange="-80 80"/>
     <position name="ee_z" joint="ee_z" kp="4000" kv="200" forcerange="-80 80"/>
     <position name="ee_yaw" joint="ee_yaw" kp="60" kv="4" forcerange="-6 6"/>
-    <!-- Finger drives: velocity servos while moving, pure force once in contact; the world
-         switches gains at run time (gain * ctrl + bias2 * qdot). -->
-    <general name="finger_left" joint="finger_left" gainprm="60" biasprm="0 0 -60"
+    <!-- Finger drives: velocity servos (gain * ctrl + bias2 * qdot), force-limited; the world
+         sets speed and force limit at run time. -->
+    <general name="finger_left" joint="finger_left" gainprm="{kv}" biasprm="0 0 -{kv}"
              biastype="affine" forcerange="-30 30"/>
-    <general name="finger_right" joint="finger_right" gainprm="60" biasprm="0 0 -60"
+    <general name="finger_right" joint="finger_right" gainprm="{kv}" biasprm="0 0 -{kv}"
              biastype="affine" forcerange="-30 30"/>
   </actuator>
   <keyframe>

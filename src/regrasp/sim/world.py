@@ -16,11 +16,12 @@ from contextlib import contextmanager
 import mujoco
 import numpy as np
 
-from regrasp.errors import CommandError, ConfigError
+from regrasp.errors import CommandError
 from regrasp.fields import SIDES
 from regrasp.sim.camera import Intrinsics
-from regrasp.sim.config import TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
+from regrasp.sim.config import FINGER_KV_NS_M, TAXIM_FOV_H_MM, TAXIM_FOV_W_MM, SimConfig
 from regrasp.sim.gelsight import GelSight
+from regrasp.sim.motion import min_jerk, trapezoid_fractions
 from regrasp.sim.objects import ObjectSet, ObjectSpec, quat_to_mat
 from regrasp.sim.render import OffscreenRenderer
 from regrasp.sim.replay import Replay
@@ -28,15 +29,10 @@ from regrasp.sim.resting import resting_extent_m, resting_quat, yawed
 from regrasp.sim.scene import DEFAULT_PATCH_RADIUS_M, build_mjcf, pad_pair_friction
 from regrasp.sim.sensing import Grip, Sensing
 
-FINGER_KV_NS_M = 60.0  # finger velocity-servo gain (matches the MJCF)
 FORCE_RAMP_S = 0.1  # from the approach's contact force to the commanded force
 CONTROL_DT_S = 0.01  # servo set-points are updated at 100 Hz
 SETTLE_S = 0.15  # after a motion, let the servos and the object come to rest
 TACTILE_TESSELLATION = (256, 64)  # (slices, stacks): facets of a 35 mm cylinder ~0.6 mm
-
-
-def _min_jerk(s: np.ndarray) -> np.ndarray:
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
 
 
 class World(Sensing, Replay):
@@ -45,10 +41,6 @@ class World(Sensing, Replay):
     def __init__(self, objects: ObjectSet, config: SimConfig | None = None):
         self.config = config or SimConfig()
         self.config.validate()
-        g = self.config.gripper
-        if FINGER_KV_NS_M * g.max_speed_m_s < g.max_force_n:
-            raise ConfigError("gripper max_speed_m_s", f"must be at least max_force_n / "
-                              f"{FINGER_KV_NS_M:g} N s/m for the grasp to reach its force")  # fmt: skip
         self.objects = objects
         self.model: mujoco.MjModel | None = None
         self.data: mujoco.MjData | None = None
@@ -286,17 +278,21 @@ class World(Sensing, Replay):
         (a pure force command flung a squeezed-out 215 g cup at 0.9 m/s)."""
         self._finger_velocity(-self.config.gripper.max_speed_m_s, max(force_n, 1e-6))
 
-    def _servo_to(self, target: np.ndarray) -> None:
-        """Minimum-jerk motion of the servo set-points from where they are to ``target``."""
+    def _servo_to(self, target: np.ndarray, fractions: np.ndarray | None = None) -> None:
+        """Move the servo set-points from where they are to ``target``, through ``fractions``
+        of the way at successive 100 Hz ticks (default: minimum jerk at the move speeds)."""
         g = self.config.gripper
         start = self.data.ctrl[self._act_ee].copy()
-        dist = float(np.linalg.norm(target[:3] - start[:3]))
-        turn = abs(float(target[3] - start[3]))
-        duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875, 0.05)
+        if fractions is None:
+            dist = float(np.linalg.norm(target[:3] - start[:3]))
+            turn = abs(float(target[3] - start[3]))
+            duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875,
+                           0.05)  # fmt: skip
+            n = int(math.ceil(duration / CONTROL_DT_S))
+            fractions = min_jerk(np.arange(1, n + 1) / n)
         steps_per = max(1, int(round(CONTROL_DT_S / self.model.opt.timestep)))
-        n = int(math.ceil(duration / CONTROL_DT_S))
         with self._timed("physics"):
-            for s in _min_jerk(np.arange(1, n + 1) / n):
+            for s in fractions:
                 self.data.ctrl[self._act_ee] = start + s * (target - start)
                 self._mj_step(steps_per)
         self._step_for(SETTLE_S)
@@ -383,7 +379,8 @@ class World(Sensing, Replay):
         target = self.data.ctrl[self._act_ee].copy()
         target[2] = min(target[2] + g.lift_height_m, self.config.workspace.z_range_m[1])
         lifted_by = target[2] - self.data.ctrl[self._act_ee][2]
-        self._servo_to(target)
+        self._servo_to(target, trapezoid_fractions(lifted_by, g.lift_speed_m_s,
+                                                   g.lift_accel_m_s2, CONTROL_DT_S))  # fmt: skip
         self._step_for(g.hold_s)
         return self.is_held(com_before + 0.5 * lifted_by)
 

@@ -2,8 +2,9 @@
 
     python tools/make_object_sets.py     # or: make objects
 
-Train objects are drawn at random over shapes, sizes, masses, friction, softness and centre of
-mass; colours are drawn independently of every physical property (colour is not a label).
+Train objects are real household objects at their published sizes and masses
+(tools/household_objects.py); colours are drawn independently of every physical property
+(colour is not a label).
 Easy and hard use the paper's test masses; "hard" objects are compliant, small, irregular,
 slippery or have an off-centre mass.
 """
@@ -15,11 +16,11 @@ from pathlib import Path
 import numpy as np
 import trimesh
 import yaml
+from household_objects import household_objects
 
 OUT = Path(__file__).resolve().parents[1] / "src/regrasp/sim/assets/objects"
 EASY_MASSES_G = [215, 160, 40, 125, 125, 65, 135, 30, 380, 140, 10]
 HARD_MASSES_G = [230, 120, 195, 50, 70, 85, 38, 165, 65, 340, 110]
-N_TRAIN = 70
 LYING = [0.7071068, 0.0, 0.7071068, 0.0]  # z axis turned onto x
 
 
@@ -57,84 +58,12 @@ def colour(rng: np.random.Generator) -> list[float]:
     return r3([*rng.uniform(0.1, 0.95, size=3), 1.0])
 
 
-def train_object(i: int, rng: np.random.Generator) -> dict:
-    kinds = ["box", "cylinder", "sphere", "capsule", "ellipsoid", "mesh", "compound"]
-    kind = kinds[i % len(kinds)]
-    w = rng.uniform(0.015, 0.042)  # half-width across the grasp (m)
-    h = rng.uniform(0.02, 0.11)  # half-height (m)
-    obj: dict = {"name": f"{kind}_{i:02d}", "shape": kind}
-    if kind == "box":
-        obj["size"] = r3([rng.uniform(0.015, 0.045), w, h])
-    elif kind == "cylinder":
-        obj["size"] = r3([w, h])
-    elif kind == "sphere":
-        obj["size"] = r3([rng.uniform(0.02, 0.042)])
-    elif kind == "capsule":  # lying along x: a capsule on its rounded end falls over
-        obj["shape"] = "compound"
-        obj["parts"] = [
-            {
-                "shape": "capsule",
-                "size": r3([min(w, 0.03), rng.uniform(0.02, 0.05)]),
-                "pos": [0, 0, 0],
-                "quat": LYING,
-            }
-        ]
-    elif kind == "ellipsoid":
-        obj["size"] = r3([rng.uniform(0.02, 0.045), w, h])
-    elif kind == "mesh":
-        style = rng.choice(["frustum", "prism", "rock"])
-        if style == "frustum":
-            mesh = frustum_mesh(w, w * rng.uniform(0.4, 1.3), h, sections=48)
-        elif style == "prism":
-            mesh = frustum_mesh(w, w, h, sections=int(rng.choice([3, 5, 6, 8])))
-        else:
-            mesh = rock_mesh(rng, np.array([rng.uniform(0.02, 0.045), w, min(h, 0.06)]))
-        obj["mesh"] = write_mesh(mesh, obj["name"])
-    else:
-        obj["parts"] = compound_parts(rng, w, h)
-    mass_g = float(np.exp(rng.uniform(np.log(10), np.log(400))))
-    obj["mass"] = round(mass_g / 1000, 4)
-    obj["friction"] = round(float(rng.uniform(0.2, 1.2)), 3)
-    if rng.random() < 0.3:
-        obj["softness"] = round(float(rng.uniform(0.1, 0.9)), 3)
-    if rng.random() < 0.3:
-        obj["com"] = r3(rng.uniform(-1, 1, size=3) * np.array([0.4 * w, 0.4 * w, 0.5 * h]))
-    obj["rgba"] = colour(rng)
-    return obj
-
-
-def compound_parts(rng: np.random.Generator, w: float, h: float) -> list[dict]:
-    style = rng.choice(["mug", "bottle", "dumbbell", "tee"])
-    if style == "mug":
-        return [
-            {"shape": "cylinder", "size": r3([w, h]), "pos": [0, 0, 0]},
-            {"shape": "box", "size": r3([0.006, 0.012, h * 0.6]), "pos": r3([w + 0.006, 0, 0])},
-        ]
-    if style == "bottle":
-        neck = min(w * 0.45, 0.015)
-        return [
-            {"shape": "cylinder", "size": r3([w, h * 0.7]), "pos": r3([0, 0, -h * 0.3])},
-            {"shape": "cylinder", "size": r3([neck, h * 0.3]), "pos": r3([0, 0, h * 0.7])},
-        ]
-    if style == "dumbbell":
-        r = min(w, 0.03)
-        return [
-            {"shape": "sphere", "size": r3([r]), "pos": r3([0, 0, -h])},
-            {"shape": "cylinder", "size": r3([r * 0.4, h]), "pos": [0, 0, 0]},
-            {"shape": "sphere", "size": r3([r]), "pos": r3([0, 0, h])},
-        ]
-    return [
-        {"shape": "box", "size": r3([0.01, w, h]), "pos": [0, 0, 0]},
-        {"shape": "box", "size": r3([0.035, w, 0.01]), "pos": r3([0, 0, h + 0.01])},
-    ]
-
-
 # What the test objects are made of, for the depth camera (regrasp.sim.depth_sensor): glazed
 # ceramic, metal, glass and smooth plastic are glossy; paper, card, foam, cloth, wood and stone
 # matte. None is `transparent`: a wholly clear object is invisible to the front camera from
 # its 30 degree elevation (no Fresnel return reaches it), while the paper's Kinect did find
 # the water bottle (its label and cap) and the spice jar (its contents). Training objects are
-# random primitives: matte.
+# household objects: tools/household_objects.py.
 MATERIAL = {
     "green_tea_cup": "glossy", "soda_can": "glossy", "tennis_tin": "glossy",
     "spice_jar": "glossy", "water_bottle": "glossy", "lotion_bottle": "glossy",
@@ -342,14 +271,16 @@ def dump(name: str, objects: list[dict], header: str) -> None:
 
 def main() -> None:
     (OUT / "meshes").mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng(2018)
-    dump(
-        "train",
-        [train_object(i, rng) for i in range(N_TRAIN)],
-        f"{N_TRAIN} training objects over shapes, sizes, masses, friction, softness, COM.",
-    )
-    dump("easy", easy_objects(rng), "11 'Easy' test objects with the paper's masses.")
-    dump("hard", hard_objects(rng), "11 'Hard' test objects with the paper's masses.")
+    train = household_objects()
+    colours = np.random.default_rng([2018, 0])
+    for obj in train:
+        obj["rgba"] = colour(colours)
+    dump("train", train, f"{len(train)} household training objects with published sizes and "
+         "masses (tools/household_objects.py).")  # fmt: skip
+    dump("easy", easy_objects(np.random.default_rng([2018, 1])),
+         "11 'Easy' test objects with the paper's masses.")  # fmt: skip
+    dump("hard", hard_objects(np.random.default_rng([2018, 2])),
+         "11 'Hard' test objects with the paper's masses.")  # fmt: skip
 
 
 if __name__ == "__main__":

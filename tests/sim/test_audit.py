@@ -123,3 +123,19 @@ def test_squeeze_out_beyond_the_friction_cone_and_force_does_not_help(probe_worl
     assert _hold(w, "slick_ball", [0, 0, pad_centre_z(12.0), 0], 10.0)
     for force_n in (10.0, 25.0):
         assert not _hold(w, "slick_ball", [0, 0, pad_centre_z(40.0), 0], force_n), force_n
+
+
+def test_the_lift_follows_the_arms_trapezoidal_profile():
+    """Intera's defaults, 0.6 m/s and 0.6 m/s^2: a 10 cm lift is a triangle of 2 sqrt(d/a) =
+    0.816 s peaking at sqrt(a d) = 0.245 m/s, never accelerating harder than 0.6 m/s^2."""
+    from regrasp.sim.motion import trapezoid_fractions
+
+    dt = 0.01
+    s = trapezoid_fractions(0.10, 0.6, 0.6, dt)
+    assert len(s) * dt == pytest.approx(0.816, abs=dt) and s[-1] == 1.0
+    v = np.diff(np.concatenate([[0.0], s * 0.10])) / dt
+    assert v.max() == pytest.approx(0.245, abs=0.01)
+    assert np.abs(np.diff(v) / dt).max() <= 0.6 + 1e-6
+    long = trapezoid_fractions(1.0, 0.6, 0.6, dt)  # reaches 0.6 m/s and cruises
+    assert np.diff(long).max() * 1.0 / dt == pytest.approx(0.6, abs=1e-3)
+    assert np.all(np.diff(s) >= 0)

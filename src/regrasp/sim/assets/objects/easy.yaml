@@ -6,14 +6,14 @@ objects:
   size: [0.035, 0.05]
   mass: 0.215
   friction: 0.8
-  rgba: [0.7862, 0.6833, 0.197, 1.0]
+  rgba: [0.1834, 0.5142, 0.934, 1.0]
   material: glossy
 - name: soda_can
   shape: cylinder
   size: [0.033, 0.061]
   mass: 0.16
   friction: 0.6
-  rgba: [0.7352, 0.5901, 0.2944, 1.0]
+  rgba: [0.764, 0.4836, 0.8555, 1.0]
   material: glossy
 - name: foam_block
   shape: box
@@ -21,32 +21,32 @@ objects:
   mass: 0.04
   friction: 1.0
   softness: 0.3
-  rgba: [0.6656, 0.7811, 0.1267, 1.0]
+  rgba: [0.6586, 0.169, 0.8678, 1.0]
 - name: snack_box
   shape: box
   size: [0.02, 0.035, 0.07]
   mass: 0.125
   friction: 0.7
-  rgba: [0.6692, 0.4114, 0.3962, 1.0]
+  rgba: [0.3248, 0.759, 0.5615, 1.0]
 - name: tennis_tin
   shape: cylinder
   size: [0.037, 0.08]
   mass: 0.125
   friction: 0.7
-  rgba: [0.2605, 0.294, 0.2308, 1.0]
+  rgba: [0.613, 0.5252, 0.3581, 1.0]
   material: glossy
 - name: toy_ball
   shape: sphere
   size: [0.035]
   mass: 0.065
   friction: 0.9
-  rgba: [0.5429, 0.9038, 0.1693, 1.0]
+  rgba: [0.4456, 0.1956, 0.7195, 1.0]
 - name: spice_jar
   shape: cylinder
   size: [0.025, 0.05]
   mass: 0.135
   friction: 0.6
-  rgba: [0.2546, 0.2506, 0.6713, 1.0]
+  rgba: [0.1016, 0.8104, 0.4008, 1.0]
   material: glossy
 - name: sponge
   shape: box
@@ -54,7 +54,7 @@ objects:
   mass: 0.03
   friction: 1.1
   softness: 0.5
-  rgba: [0.3298, 0.3284, 0.8437, 1.0]
+  rgba: [0.2885, 0.5148, 0.7461, 1.0]
 - name: water_bottle
   shape: compound
   mass: 0.38
@@ -66,18 +66,18 @@ objects:
   - shape: cylinder
     size: [0.014, 0.02]
     pos: [0, 0, 0.07]
-  rgba: [0.2376, 0.3165, 0.7788, 1.0]
+  rgba: [0.1372, 0.8929, 0.5176, 1.0]
   material: glossy
 - name: lotion_bottle
   shape: mesh
   mass: 0.14
   friction: 0.6
   mesh: meshes/lotion_bottle.obj
-  rgba: [0.4973, 0.4248, 0.7373, 1.0]
+  rgba: [0.286, 0.3637, 0.3831, 1.0]
   material: glossy
 - name: paper_cup
   shape: mesh
   mass: 0.01
   friction: 0.7
   mesh: meshes/paper_cup.obj
-  rgba: [0.2316, 0.6471, 0.5766, 1.0]
+  rgba: [0.1868, 0.1825, 0.3491, 1.0]

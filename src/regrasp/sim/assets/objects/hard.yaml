@@ -13,27 +13,27 @@ objects:
   - shape: box
     size: [0.045, 0.013, 0.016]
     pos: [0, 0, 0.08]
-  rgba: [0.9282, 0.4623, 0.4252, 1.0]
+  rgba: [0.2965, 0.2002, 0.6896, 1.0]
 - name: plush_toy
   shape: ellipsoid
   size: [0.04, 0.035, 0.05]
   mass: 0.12
   friction: 0.9
   softness: 0.9
-  rgba: [0.535, 0.1691, 0.2158, 1.0]
+  rgba: [0.9137, 0.4374, 0.7768, 1.0]
 - name: slippery_bottle
   shape: cylinder
   size: [0.03, 0.08]
   mass: 0.195
   friction: 0.15
-  rgba: [0.8948, 0.3625, 0.3587, 1.0]
+  rgba: [0.1823, 0.5521, 0.9232, 1.0]
   material: glossy
 - name: small_die
   shape: box
   size: [0.011, 0.011, 0.011]
   mass: 0.05
   friction: 0.4
-  rgba: [0.1943, 0.5376, 0.5134, 1.0]
+  rgba: [0.7249, 0.5008, 0.7009, 1.0]
 - name: rubber_duck
   shape: compound
   mass: 0.07
@@ -46,7 +46,7 @@ objects:
   - shape: sphere
     size: [0.02]
     pos: [0.02, 0, 0.035]
-  rgba: [0.2601, 0.859, 0.1401, 1.0]
+  rgba: [0.6055, 0.7417, 0.5439, 1.0]
   material: glossy
 - name: mug
   shape: compound
@@ -60,7 +60,7 @@ objects:
   - shape: box
     size: [0.008, 0.012, 0.028]
     pos: [0.048, 0, 0]
-  rgba: [0.5556, 0.447, 0.4847, 1.0]
+  rgba: [0.4177, 0.7982, 0.8086, 1.0]
   material: glossy
 - name: marker
   shape: compound
@@ -71,20 +71,20 @@ objects:
     size: [0.008, 0.05]
     pos: [0, 0, 0]
     quat: [0.7071068, 0.0, 0.7071068, 0.0]
-  rgba: [0.7759, 0.2966, 0.4915, 1.0]
+  rgba: [0.224, 0.2981, 0.3356, 1.0]
   material: glossy
 - name: rock
   shape: mesh
   mass: 0.165
   friction: 0.3
   mesh: meshes/rock.obj
-  rgba: [0.1595, 0.8948, 0.4279, 1.0]
+  rgba: [0.8773, 0.3338, 0.4357, 1.0]
 - name: glue_stick
   shape: cylinder
   size: [0.01, 0.05]
   mass: 0.065
   friction: 0.25
-  rgba: [0.9444, 0.1184, 0.4915, 1.0]
+  rgba: [0.6296, 0.2552, 0.3485, 1.0]
   material: glossy
 - name: top_heavy_can
   shape: cylinder
@@ -92,7 +92,7 @@ objects:
   mass: 0.34
   friction: 0.35
   com: [0.01, 0.0, 0.04]
-  rgba: [0.7788, 0.8871, 0.2695, 1.0]
+  rgba: [0.5558, 0.8791, 0.3127, 1.0]
   material: glossy
 - name: stress_ball
   shape: sphere
@@ -100,4 +100,4 @@ objects:
   mass: 0.11
   friction: 0.8
   softness: 0.9
-  rgba: [0.7869, 0.6918, 0.6449, 1.0]
+  rgba: [0.5603, 0.8006, 0.6546, 1.0]

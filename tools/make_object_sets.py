@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 import yaml
-from household_objects import household_objects
+from household_objects import FRICTION, household_objects
 
 OUT = Path(__file__).resolve().parents[1] / "src/regrasp/sim/assets/objects"
 EASY_MASSES_G = [215, 160, 40, 125, 125, 65, 135, 30, 380, 140, 10]
@@ -70,6 +70,30 @@ MATERIAL = {
     "slippery_bottle": "glossy", "rubber_duck": "glossy", "mug": "glossy", "marker": "glossy",
     "glue_stick": "glossy", "top_heavy_can": "glossy",
 }  # fmt: skip
+
+
+# The test objects' friction, from the same measured table as the training objects' (by
+# surface: tools/household_objects.py). Two keep their own: the slippery bottle (0.15, the
+# object's defining property) and the rock (0.3); neither has a measurement.
+SURFACE = {
+    "green_tea_cup": "glass", "soda_can": "metal", "foam_block": "foam", "snack_box": "paper",
+    "tennis_tin": "metal", "toy_ball": "plastic", "spice_jar": "glass", "sponge": "foam",
+    "water_bottle": "plastic", "lotion_bottle": "plastic", "paper_cup": "paper",
+    "hammer": "wood", "plush_toy": "felt", "small_die": "plastic", "rubber_duck": "foam",
+    "mug": "glass", "marker": "plastic", "glue_stick": "plastic", "top_heavy_can": "metal",
+    "stress_ball": "foam",
+}  # fmt: skip
+
+
+def _finish(objs: list[dict], rng: np.random.Generator) -> list[dict]:
+    """Colour, depth material and measured friction of the test objects."""
+    for o in objs:
+        o["rgba"] = colour(rng)
+        if o["name"] in MATERIAL:
+            o["material"] = MATERIAL[o["name"]]
+        if o["name"] in SURFACE:
+            o["friction"] = FRICTION[SURFACE[o["name"]]]
+    return objs
 
 
 def easy_objects(rng: np.random.Generator) -> list[dict]:
@@ -152,11 +176,7 @@ def easy_objects(rng: np.random.Generator) -> list[dict]:
             "mesh": write_mesh(frustum_mesh(0.025, 0.035, 0.045, 48), "paper_cup"),
         },
     ]
-    for o in objs:
-        o["rgba"] = colour(rng)
-        if o["name"] in MATERIAL:
-            o["material"] = MATERIAL[o["name"]]
-    return objs
+    return _finish(objs, rng)
 
 
 def hard_objects(rng: np.random.Generator) -> list[dict]:
@@ -255,11 +275,7 @@ def hard_objects(rng: np.random.Generator) -> list[dict]:
             "softness": 0.9,
         },
     ]
-    for o in objs:
-        o["rgba"] = colour(rng)
-        if o["name"] in MATERIAL:
-            o["material"] = MATERIAL[o["name"]]
-    return objs
+    return _finish(objs, rng)
 
 
 def dump(name: str, objects: list[dict], header: str) -> None:

@@ -5,47 +5,47 @@ objects:
   shape: cylinder
   size: [0.035, 0.05]
   mass: 0.215
-  friction: 0.8
+  friction: 0.3
   rgba: [0.1834, 0.5142, 0.934, 1.0]
   material: glossy
 - name: soda_can
   shape: cylinder
   size: [0.033, 0.061]
   mass: 0.16
-  friction: 0.6
+  friction: 0.23
   rgba: [0.764, 0.4836, 0.8555, 1.0]
   material: glossy
 - name: foam_block
   shape: box
   size: [0.03, 0.025, 0.04]
   mass: 0.04
-  friction: 1.0
+  friction: 1.1
   softness: 0.3
   rgba: [0.6586, 0.169, 0.8678, 1.0]
 - name: snack_box
   shape: box
   size: [0.02, 0.035, 0.07]
   mass: 0.125
-  friction: 0.7
+  friction: 0.38
   rgba: [0.3248, 0.759, 0.5615, 1.0]
 - name: tennis_tin
   shape: cylinder
   size: [0.037, 0.08]
   mass: 0.125
-  friction: 0.7
+  friction: 0.23
   rgba: [0.613, 0.5252, 0.3581, 1.0]
   material: glossy
 - name: toy_ball
   shape: sphere
   size: [0.035]
   mass: 0.065
-  friction: 0.9
+  friction: 0.37
   rgba: [0.4456, 0.1956, 0.7195, 1.0]
 - name: spice_jar
   shape: cylinder
   size: [0.025, 0.05]
   mass: 0.135
-  friction: 0.6
+  friction: 0.3
   rgba: [0.1016, 0.8104, 0.4008, 1.0]
   material: glossy
 - name: sponge
@@ -58,7 +58,7 @@ objects:
 - name: water_bottle
   shape: compound
   mass: 0.38
-  friction: 0.6
+  friction: 0.37
   parts:
   - shape: cylinder
     size: [0.032, 0.07]
@@ -71,13 +71,13 @@ objects:
 - name: lotion_bottle
   shape: mesh
   mass: 0.14
-  friction: 0.6
+  friction: 0.37
   mesh: meshes/lotion_bottle.obj
   rgba: [0.286, 0.3637, 0.3831, 1.0]
   material: glossy
 - name: paper_cup
   shape: mesh
   mass: 0.01
-  friction: 0.7
+  friction: 0.38
   mesh: meshes/paper_cup.obj
   rgba: [0.1868, 0.1825, 0.3491, 1.0]

@@ -4,7 +4,7 @@ objects:
 - name: hammer
   shape: compound
   mass: 0.23
-  friction: 0.5
+  friction: 0.31
   com: [0.0, 0.0, 0.06]
   parts:
   - shape: cylinder
@@ -18,7 +18,7 @@ objects:
   shape: ellipsoid
   size: [0.04, 0.035, 0.05]
   mass: 0.12
-  friction: 0.9
+  friction: 0.79
   softness: 0.9
   rgba: [0.9137, 0.4374, 0.7768, 1.0]
 - name: slippery_bottle
@@ -32,12 +32,12 @@ objects:
   shape: box
   size: [0.011, 0.011, 0.011]
   mass: 0.05
-  friction: 0.4
+  friction: 0.37
   rgba: [0.7249, 0.5008, 0.7009, 1.0]
 - name: rubber_duck
   shape: compound
   mass: 0.07
-  friction: 0.8
+  friction: 1.1
   softness: 0.7
   parts:
   - shape: ellipsoid
@@ -51,7 +51,7 @@ objects:
 - name: mug
   shape: compound
   mass: 0.085
-  friction: 0.5
+  friction: 0.3
   com: [0.012, 0.0, -0.02]
   parts:
   - shape: cylinder
@@ -65,7 +65,7 @@ objects:
 - name: marker
   shape: compound
   mass: 0.038
-  friction: 0.4
+  friction: 0.37
   parts:
   - shape: capsule
     size: [0.008, 0.05]
@@ -83,14 +83,14 @@ objects:
   shape: cylinder
   size: [0.01, 0.05]
   mass: 0.065
-  friction: 0.25
+  friction: 0.37
   rgba: [0.6296, 0.2552, 0.3485, 1.0]
   material: glossy
 - name: top_heavy_can
   shape: cylinder
   size: [0.033, 0.065]
   mass: 0.34
-  friction: 0.35
+  friction: 0.23
   com: [0.01, 0.0, 0.04]
   rgba: [0.5558, 0.8791, 0.3127, 1.0]
   material: glossy
@@ -98,6 +98,6 @@ objects:
   shape: sphere
   size: [0.025]
   mass: 0.11
-  friction: 0.8
+  friction: 1.1
   softness: 0.9
   rgba: [0.5603, 0.8006, 0.6546, 1.0]

@@ -14,8 +14,9 @@ of the thesis' measurements for the same material (paper and card 0.38: tissue p
 matchbox 0.48, chocolate bar 0.30; plastic 0.37: toy cube 0.31, sharpener 0.44, remote 0.40,
 board marker 0.44, voltage tester 0.26, cup 0.40; metal 0.23: can; wood 0.31: folding rule,
 pencil; felt-covered rubber balls 0.79: tennis ball; hard balls 0.25: golf ball; foam and soft
-rubber 1.1: eraser; glass and glazed ceramic 0.30: light bulb). The thesis' gripper surface is not stated: these are object-against-finger
-values of one real gripper, not of silicone gel. Softness: foam and sponge 0.5 (as the test
+rubber 1.1: eraser; glass and glazed ceramic 0.30: light bulb). The thesis' gripper surface
+is not stated: these are object-against-finger values of one real gripper, not of silicone
+gel. Softness: foam and sponge 0.5 (as the test
 sponge), paper ball 0.7, rubber balls 0.3, else rigid. Centres of mass: uniform density over a
 compound's parts. Depth material: metal, glass and smooth plastic glossy, the rest matte.
 """

@@ -5,7 +5,8 @@ the YCB object set's published dimensions and masses (Calli et al. 2015) and 21 
 thesis table (T4.1) that also measured their static friction. Kept: what a 110 mm parallel
 gripper can take from the side, that rests in the workspace and is not flat (keys, cards),
 deformable (chain, shirt), tiny (nails, washers) or wholly clear (the wine glass: invisible to
-the front camera, docs/sim.md). Shapes are primitives or compounds of primitives at the
+the front camera, docs/sim.md), nor wider than 100 mm (the coffee can, 102 mm, and the largest
+stacking cup, 100 mm, leave the open fingers 4-5 mm a side, less than the cylinder fit's error). Shapes are primitives or compounds of primitives at the
 published sizes; objects taller than 22 cm (the home height clears 22 cm) and cylinders longer
 than three diameters (markers, pencils: put down lying, as anyone puts them down) lie.
 
@@ -38,7 +39,6 @@ LYING_X = [0.7071068, 0.0, 0.7071068, 0.0]  # an authored z axis turned onto x
 # screwdriver (handle diameter, length).
 ROWS = [
     ("chips_can", "cyl", (75, 250), 205, "paper", None, 0.0),  # YCB 001
-    ("coffee_can", "cyl", (102, 139), 414, "metal", None, 0.0),  # YCB 002
     ("cracker_box", "box", (60, 158, 210), 411, "paper", None, 0.0),  # YCB 003
     ("sugar_box", "box", (38, 89, 175), 514, "paper", None, 0.0),  # YCB 004
     ("soup_can", "cyl", (66, 101), 349, "metal", None, 0.0),  # YCB 005
@@ -83,7 +83,6 @@ ROWS = [
     ("stacking_cup_g", "cyl", (85, 72), 28, "plastic", None, 0.0),  # YCB 065-g
     ("stacking_cup_h", "cyl", (90, 74), 31, "plastic", None, 0.0),  # YCB 065-h
     ("stacking_cup_i", "cyl", (95, 76), 35, "plastic", None, 0.0),  # YCB 065-i
-    ("stacking_cup_j", "cyl", (100, 78), 38, "plastic", None, 0.0),  # YCB 065-j
     ("wood_cube", "box", (26, 26, 26), 10.8, "wood", None, 0.0),  # YCB 070
     ("rubiks_cube", "box", (57, 57, 57), 94, "plastic", None, 0.0),  # YCB 077
     ("adhesive_tape", "cyl", (61.7, 26.0), 24.6, "plastic", 0.39, 0.0),  # T4.1 1

@@ -18,6 +18,8 @@ import trimesh
 import yaml
 from household_objects import FRICTION, household_objects
 
+from regrasp.sim.objects import name_seed
+
 OUT = Path(__file__).resolve().parents[1] / "src/regrasp/sim/assets/objects"
 EASY_MASSES_G = [215, 160, 40, 125, 125, 65, 135, 30, 380, 140, 10]
 HARD_MASSES_G = [230, 120, 195, 50, 70, 85, 38, 165, 65, 340, 110]
@@ -288,9 +290,8 @@ def dump(name: str, objects: list[dict], header: str) -> None:
 def main() -> None:
     (OUT / "meshes").mkdir(parents=True, exist_ok=True)
     train = household_objects()
-    colours = np.random.default_rng([2018, 0])
-    for obj in train:
-        obj["rgba"] = colour(colours)
+    for obj in train:  # each colour from its own name's stream: editing the list moves none
+        obj["rgba"] = colour(np.random.default_rng([2018, name_seed(obj["name"])]))
     dump("train", train, f"{len(train)} household training objects with published sizes and "
          "masses (tools/household_objects.py).")  # fmt: skip
     dump("easy", easy_objects(np.random.default_rng([2018, 1])),

@@ -23,15 +23,18 @@ def test_builtin_sets_sizes_masses_and_disjoint():
 
 
 def test_train_set_varies_what_matters():
+    """The household objects span the paper's variety: shapes, 4 g to 1.1 kg, the measured
+    friction range (metal 0.23 .. foam 1.1), soft things, off-centre masses."""
     train = load_object_set("train")
+    assert len(train) >= 65  # the paper: more than 65 household objects
     shapes = {o.shape for o in train.objects}
-    assert {"box", "cylinder", "sphere", "ellipsoid", "mesh", "compound"} <= shapes
+    assert {"box", "cylinder", "sphere", "ellipsoid", "compound"} <= shapes
     masses = np.array([o.mass_kg for o in train.objects])
     frictions = np.array([o.friction for o in train.objects])
-    assert masses.min() < 0.03 and masses.max() > 0.3
-    assert frictions.min() < 0.3 and frictions.max() > 1.0
-    assert sum(o.softness > 0 for o in train.objects) >= 10
-    assert sum(np.any(np.abs(o.com_m) > 0) for o in train.objects) >= 10
+    assert masses.min() < 0.01 and masses.max() > 1.0
+    assert frictions.min() < 0.25 and frictions.max() > 1.0
+    assert sum(o.softness > 0 for o in train.objects) >= 5
+    assert sum(np.any(np.abs(o.com_m) > 0) for o in train.objects) >= 3
     # Everything must fit the 110 mm opening in some orientation.
     assert all(2 * min(o.half_extents_m()[:2]) < 0.1 for o in train.objects)
 

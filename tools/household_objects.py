@@ -6,8 +6,8 @@ thesis table (T4.1) that also measured their static friction. Kept: what a 110 m
 gripper can take from the side, that rests in the workspace and is not flat (keys, cards),
 deformable (chain, shirt), tiny (nails, washers) or wholly clear (the wine glass: invisible to
 the front camera, docs/sim.md), nor wider than 100 mm (the coffee can, 102 mm, and the largest
-stacking cup, 100 mm, leave the open fingers 4-5 mm a side, less than the cylinder fit's error). Shapes are primitives or compounds of primitives at the
-published sizes; objects taller than 22 cm (the home height clears 22 cm) and cylinders longer
+stacking cup, 100 mm, leave the open fingers 4-5 mm a side, less than the cylinder fit's
+error). Shapes are primitives or compounds of primitives at the published sizes; objects taller than 22 cm (the home height clears 22 cm) and cylinders longer
 than three diameters (markers, pencils: put down lying, as anyone puts them down) lie.
 
 Friction: the thesis' measured static friction for its own objects; for YCB objects the mean

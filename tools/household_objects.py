@@ -7,8 +7,9 @@ gripper can take from the side, that rests in the workspace and is not flat (key
 deformable (chain, shirt), tiny (nails, washers) or wholly clear (the wine glass: invisible to
 the front camera, docs/sim.md), nor wider than 100 mm (the coffee can, 102 mm, and the largest
 stacking cup, 100 mm, leave the open fingers 4-5 mm a side, less than the cylinder fit's
-error). Shapes are primitives or compounds of primitives at the published sizes; objects taller than 22 cm (the home height clears 22 cm) and cylinders longer
-than three diameters (markers, pencils: put down lying, as anyone puts them down) lie.
+error). Shapes are primitives or compounds of primitives at the published sizes; objects
+taller than 22 cm (the home height clears 22 cm) and cylinders longer than three diameters
+(markers, pencils: put down lying, as anyone puts them down) lie.
 
 Friction: the thesis' measured static friction for its own objects; for YCB objects the mean
 of the thesis' measurements for the same material (paper and card 0.38: tissue pack 0.35,

@@ -9,7 +9,6 @@ easy hard] [--starts 5]``; prints a markdown table (median and largest, mm; miss
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 
 import numpy as np
 
@@ -32,13 +31,10 @@ def fit_errors_mm(world: World, name: str, starts: int) -> dict[str, list[float]
         rng = episode_rng(0, name, t)
         place_object(world, name, rng)
         truth = world.object_position()[:2]
-        pos, mat = world.front_camera_pose()
+        pos = world.front_camera_pose()[0]
         for kind, exact in (("exact", True), ("kinect", False)):
-            from regrasp.sim.camera import depth_to_points
-
-            depth = world.front_depth(show_gripper=False, exact=exact)
-            pts = depth_to_points(depth, world.depth_intrinsics, pos, mat)
-            cyl = fitted_cylinder(pts[depth.reshape(-1) < 2.0], pos, np.random.default_rng(t))
+            cloud = world.scene_point_cloud(exact=exact)
+            cyl = fitted_cylinder(cloud, pos, np.random.default_rng(t))
             if cyl is None:
                 out[f"{kind}_xy"].append(float("nan"))
                 out[f"{kind}_h"].append(float("nan"))
@@ -60,7 +56,7 @@ def main() -> None:
     pooled: dict[str, list[float]] = {}
     for set_name in args.objects:
         objects = load_object_set(set_name)
-        world = World(objects, replace(World(objects).config))
+        world = World(objects)
         for name in objects.names():
             e = fit_errors_mm(world, name, args.starts)
             for k, v in e.items():

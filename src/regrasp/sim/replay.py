@@ -25,14 +25,8 @@ class Replay:
             F.OBJECT_NAME: self._object.name,
             "object_pose": self._object_pose,
             "physics": state,
-            # The finger drive's mode lives in the model: gain, velocity bias, force limit.
-            "finger_drive": np.array(
-                [
-                    self.model.actuator_gainprm[self._act_fingers[0], 0],
-                    self.model.actuator_biasprm[self._act_fingers[0], 2],
-                    self.model.actuator_forcerange[self._act_fingers[0], 1],
-                ]
-            ),
+            # The finger drive's force limit lives in the model (its speed is in ctrl).
+            "finger_force_limit_n": float(self.model.actuator_forcerange[self._act_fingers[0], 1]),
             "force_command_n": self._force_cmd_n,
             "pair_friction": self.model.pair_friction.copy(),
             "background_left": self._background["left"].copy(),
@@ -49,10 +43,7 @@ class Replay:
             self.reset(state[F.OBJECT_NAME], pose)
         physics = np.asarray(state["physics"])
         mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
-        gain, bias, limit = np.asarray(state["finger_drive"], dtype=float)
-        self.model.actuator_gainprm[self._act_fingers, 0] = gain
-        self.model.actuator_biasprm[self._act_fingers, 2] = bias
-        self._set_finger_force_limit(limit)
+        self._set_finger_force_limit(float(state["finger_force_limit_n"]))
         self._force_cmd_n = float(state["force_command_n"])
         self.model.pair_friction[:] = state["pair_friction"]
         self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}

@@ -104,6 +104,7 @@ def resting_extent_m(spec: ObjectSpec) -> tuple[float, float]:
 
 def yawed(quat, yaw_rad: float) -> np.ndarray:
     """``quat`` (w x y z) turned by ``yaw_rad`` about the world's vertical."""
-    w1, z1 = np.cos(yaw_rad / 2), np.sin(yaw_rad / 2)
-    w2, x2, y2, z2 = quat
-    return np.array([w1 * w2 - z1 * z2, w1 * x2 - z1 * y2, w1 * y2 + z1 * x2, w1 * z2 + z1 * w2])
+    out = np.empty(4)
+    turn = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
+    mujoco.mju_mulQuat(out, turn, np.asarray(quat, dtype=float))
+    return out

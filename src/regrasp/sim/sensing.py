@@ -136,10 +136,11 @@ class Sensing:
             self.data.cam_xmat[self._cam_front].reshape(3, 3).copy(),
         )
 
-    def scene_point_cloud(self, max_range_m: float = 2.0) -> np.ndarray:
+    def scene_point_cloud(self, max_range_m: float = 2.0, exact: bool = False) -> np.ndarray:
         """All points the front depth camera sees within ``max_range_m``, table included, in
-        the world frame (m); the gripper is left out, as if the arm had moved away."""
-        depth = self.front_depth(show_gripper=False)
+        the world frame (m); the gripper is left out, as if the arm had moved away (``exact``:
+        from the exact depth render, see ``front_depth``)."""
+        depth = self.front_depth(show_gripper=False, exact=exact)
         pos, mat = self.front_camera_pose()
         points = depth_to_points(depth, self.depth_intrinsics, pos, mat)
         return points[depth.reshape(-1) < max_range_m]

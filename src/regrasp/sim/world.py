@@ -262,12 +262,10 @@ class World(Sensing, Replay):
         self.model.actuator_forcerange[self._act_fingers] = [-limit_n, limit_n]
 
     def _finger_velocity(self, speed_m_s: float, limit_n: float) -> None:
-        """Velocity servo on both fingers (+ opens), force-limited to ``limit_n``."""
-        acts = self._act_fingers
-        self.model.actuator_gainprm[acts, 0] = FINGER_KV_NS_M
-        self.model.actuator_biasprm[acts, 2] = -FINGER_KV_NS_M
+        """Velocity servo on both fingers (+ opens; the MJCF's gain), force-limited to
+        ``limit_n``."""
         self._set_finger_force_limit(limit_n)
-        self.data.ctrl[acts] = speed_m_s
+        self.data.ctrl[self._act_fingers] = speed_m_s
 
     def _finger_grasp_force(self, force_n: float) -> None:
         """The WSG-50's grasp: each finger presses towards the other with ``force_n`` and

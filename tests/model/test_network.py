@@ -138,3 +138,26 @@ def test_unknown_preset_or_variant():
         model_config("huge", "vision")
     with pytest.raises(ValueError, match="variant must be one of .*'smell'"):
         model_config("tiny", "smell")
+
+
+def test_uint8_resize_matches_the_float_path_and_keeps_image_and_background_paired():
+    from regrasp.model.network import resize_uint8
+
+    g = torch.Generator().manual_seed(1)
+    images = torch.randint(0, 256, (4, 120, 160, 3), dtype=torch.uint8, generator=g)
+    fast, slow = resize_uint8(images, 96), resize_uint8(images, 96, fast=False)
+    assert fast.dtype == slow.dtype == torch.uint8 and fast.shape == (4, 3, 96, 96)
+    assert (fast.int() - slow.int()).abs().max() <= 1  # the kernels round alike
+    exact = torch.nn.functional.interpolate(images.permute(0, 3, 1, 2).float(), size=(96, 96),
+                                            mode="bilinear", antialias=True)  # fmt: skip
+    error = (fast.float() - exact).abs()  # only rounding (and fixed-point weights) apart
+    assert error.max() < 1.01 and error.mean() < 0.3
+    # Training crops at random, but an image and its own background get the same crop: an
+    # unchanged GelSight has a zero difference image.
+    m = model("tactile").train()
+    b = make_batch(6)
+    b["tactile_left"] = b["tactile_left_background"].clone()
+    diff = m._tactile(b, "left", torch.Generator().manual_seed(0))
+    assert diff.shape == (6, 3, m.cfg.crop_px, m.cfg.crop_px) and torch.all(diff == 0)
+    b["tactile_left"][:, 10, 10] += 1  # one pixel changed is seen
+    assert torch.any(m._tactile(b, "left", torch.Generator().manual_seed(0)) != 0)

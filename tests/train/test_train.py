@@ -175,3 +175,51 @@ def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
     assert data[3] is data[3]  # decoded once
     data, workers = maybe_cached(ds, int(mib) - 1, cfg.num_workers)  # too big: stream
     assert data is ds and workers == 2
+
+
+def test_bf16_training_step_is_autocast_and_close_to_float32():
+    """bf16 steps differ from float32 (autocast engaged) but only by bfloat16 rounding; the
+    weights and the loss stay float32."""
+    from tests.model.test_network import make_batch
+
+    from regrasp.model.config import model_config
+    from regrasp.model.network import VisuoTactileNet
+    from regrasp.train.loop import optimizer, train_step
+
+    batch = make_batch(8)
+    batch["label"] = torch.tensor([0, 1] * 4, dtype=torch.float32)
+    results = {}
+    for precision in ("fp32", "bf16"):
+        torch.manual_seed(0)
+        net = VisuoTactileNet(model_config("tiny", "tactile_vision"))
+        net.to(memory_format=torch.channels_last)
+        opt = optimizer(replace(CFG, lr=1e-3), net.parameters())
+        losses = [train_step(net, opt, batch, torch.Generator().manual_seed(i), precision,
+                             torch.device("cpu")) for i in range(3)]  # fmt: skip
+        assert all(p.dtype == torch.float32 for p in net.parameters())
+        results[precision] = (losses, net.head.weight.detach().clone())
+    (l32, w32), (l16, w16) = results["fp32"], results["bf16"]
+    assert l32 != l16  # the passes really ran in bfloat16
+    assert max(abs(a - b) for a, b in zip(l32, l16, strict=True)) < 0.02
+    torch.testing.assert_close(w16, w32, rtol=0, atol=5e-4)
+
+
+def test_the_resolved_precision_is_saved(trained):
+    out, _ = trained
+    precision = json.loads((out / "config.json").read_text())["train"]["precision"]
+    assert precision in ("fp32", "bf16")
+    assert load_checkpoint(out)["train_config"]["precision"] == precision
+
+
+def test_a_resumed_run_keeps_the_precision_and_threads_it_started_with():
+    from regrasp.train.loop import _resolved
+
+    cpu = torch.device("cpu")
+    auto = replace(CFG, precision="auto", threads=0)
+    kept = _resolved(auto, cpu, 1, {"precision": "fp32", "threads": 3})
+    assert (kept.precision, kept.threads) == ("fp32", 3)
+    asked = _resolved(replace(CFG, precision="bf16", threads=2), cpu, 1,
+                      {"precision": "fp32", "threads": 3})  # fmt: skip
+    assert (asked.precision, asked.threads) == ("bf16", 2)
+    fresh = _resolved(auto, cpu, 1)
+    assert fresh.precision in ("fp32", "bf16") and fresh.threads >= 1

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from regrasp.errors import ConfigError
-from regrasp.model.config import PRESETS, VARIANTS
+from regrasp.model.config import PRECISIONS, PRESETS, VARIANTS
 
 
 def add_parser(sub) -> None:
@@ -24,6 +24,12 @@ def add_parser(sub) -> None:
     p.add_argument("--iterations", type=int, default=None, help="per run; default: preset's")
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    p.add_argument("--precision", default="auto", choices=PRECISIONS,
+                   help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 where "
+                        "the device computes it natively")  # fmt: skip
+    p.add_argument("--threads", type=int, default=None,
+                   help="PyTorch threads (default: the cores no other process keeps busy at "
+                        "the start; kept for the run, as the weights depend on it)")  # fmt: skip
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(run=run)
 
@@ -34,7 +40,8 @@ def run(args) -> int:
 
     if args.folds < 2:
         raise ConfigError("folds", f"must be at least 2, got {args.folds}")
-    cfg = train_config(args.preset, args.iterations, args.seed, args.workers)
+    cfg = train_config(args.preset, args.iterations, args.seed, args.workers,
+                       precision=args.precision, threads=args.threads)  # fmt: skip
     variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
     crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
              progress=not args.no_progress)  # fmt: skip

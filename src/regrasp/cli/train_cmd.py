@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from regrasp.errors import ConfigError
-from regrasp.model.config import PRESETS, VARIANTS
+from regrasp.model.config import PRECISIONS, PRESETS, VARIANTS
 
 
 def add_parser(sub) -> None:
@@ -32,6 +32,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    p.add_argument("--precision", default="auto", choices=PRECISIONS,
+                   help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 where "
+                        "the device computes it natively")  # fmt: skip
+    p.add_argument("--threads", type=int, default=None,
+                   help="PyTorch threads (default: the cores no other process keeps busy at "
+                        "the start; kept for the run, as the weights depend on it)")  # fmt: skip
     p.add_argument(
         "--cache-mib",
         type=int,
@@ -46,7 +52,8 @@ def run(args) -> int:
     from regrasp.train.config import train_config
     from regrasp.train.loop import train
 
-    cfg = train_config(args.preset, args.iterations, args.seed, args.workers, args.cache_mib)
+    cfg = train_config(args.preset, args.iterations, args.seed, args.workers, args.cache_mib,
+                       args.precision, args.threads)  # fmt: skip
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")
     m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,

@@ -7,22 +7,26 @@ from dataclasses import asdict, dataclass, replace
 from regrasp.errors import ConfigError
 
 BACKBONES = ("resnet50", "resnet18", "small_cnn")
-# Inference precision of the planner's scoring (plan.scoring.FastScorer). Measured on the
-# 2-core AMX machine (regrasp plan-bench): bf16 halves the paper preset's decision and keeps
-# the chosen action's float32 probability within 0.001 of the best, so ``auto`` picks it where
-# the CPU computes bfloat16 natively and float32 elsewhere.
+# Arithmetic precision of the network: the planner's scoring (plan.scoring.FastScorer) and
+# training (train.loop, bfloat16 autocast with float32 weights, loss and calibration).
+# Measured on the 2-core AMX machine (regrasp plan-bench, benchmarks/bench_model.py): bf16
+# halves the paper preset's decision and keeps the chosen action's float32 probability within
+# 0.001 of the best, and trains the cpu preset about 1.7x faster, so ``auto`` picks it where
+# the device computes bfloat16 natively and float32 elsewhere.
 PRECISIONS = ("auto", "fp32", "bf16")
 
 
-def resolve_precision(precision: str) -> str:
-    """``fp32`` or ``bf16`` for a PRECISIONS name."""
+def resolve_precision(precision: str, device_type: str = "cpu") -> str:
+    """``fp32`` or ``bf16`` for a PRECISIONS name, on a ``cpu`` or ``cuda`` device."""
     import torch
 
     if precision not in PRECISIONS:
         raise ConfigError("precision", f"must be one of {PRECISIONS}, got {precision!r}")
-    if precision == "auto":
-        return "bf16" if torch.ops.mkldnn._is_mkldnn_bf16_supported() else "fp32"
-    return precision
+    if precision != "auto":
+        return precision
+    if device_type == "cuda":
+        return "bf16" if torch.cuda.is_bf16_supported() else "fp32"
+    return "bf16" if torch.ops.mkldnn._is_mkldnn_bf16_supported() else "fp32"
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,18 @@ IMAGENET_STD = (0.229, 0.224, 0.225)
 POSE_COLUMNS = slice(5, 9)  # of the 12-number action vector
 
 
+def resize_uint8(images: torch.Tensor, size_px: int, fast: bool = True) -> torch.Tensor:
+    """(B, H, W, 3) uint8 -> (B, 3, size, size) uint8: antialiased bilinear, rounded to whole
+    values. ``fast``: torch's uint8 kernel (CPU only; ten times faster here than on floats);
+    otherwise on floats, rounded (on a GPU; within 1 of the fast path)."""
+    x = images.permute(0, 3, 1, 2)  # channels-last memory, as the uint8 kernel wants it
+    size = (size_px, size_px)
+    if fast:
+        return F.interpolate(x, size=size, mode="bilinear", align_corners=False, antialias=True)
+    x = F.interpolate(x.float(), size=size, mode="bilinear", align_corners=False, antialias=True)
+    return x.round_().clamp_(0, 255).to(torch.uint8)
+
+
 def small_cnn(width: int) -> tuple[nn.Module, int]:
     """Four stride-2 conv layers and global pooling: a backbone for two CPU cores."""
     layers, c_in = [], 3
@@ -77,13 +89,13 @@ class VisuoTactileNet(nn.Module):
         self.register_buffer("platt", torch.tensor([1.0, 0.0]))  # p = sigmoid(a * logit + b)
 
     # ------------------------------------------------------------ inputs
-    def _images(self, x: torch.Tensor, generator: torch.Generator | None) -> torch.Tensor:
-        """(B, H, W, 3) float in [0, 1] or [-1, 1] -> (B, 3, crop, crop): resize, then a
-        random crop per example when training (``generator`` seeds it), else the centre."""
+    def _resized(self, x: torch.Tensor) -> torch.Tensor:
+        return resize_uint8(x, self.cfg.resize_px, fast=x.device.type == "cpu")
+
+    def _crop(self, x: torch.Tensor, generator: torch.Generator | None) -> torch.Tensor:
+        """A random crop per example when training (``generator`` seeds it), else the
+        centre."""
         cfg = self.cfg
-        x = x.permute(0, 3, 1, 2)
-        x = F.interpolate(x, size=(cfg.resize_px, cfg.resize_px), mode="bilinear",
-                          align_corners=False, antialias=True)  # fmt: skip
         margin = cfg.resize_px - cfg.crop_px
         if self.training and margin > 0:
             offsets = torch.randint(0, margin + 1, (x.shape[0], 2), generator=generator)
@@ -104,13 +116,18 @@ class VisuoTactileNet(nn.Module):
         return x.contiguous(memory_format=torch.channels_last) if image else x
 
     def _rgb(self, batch, generator) -> torch.Tensor:
-        x = self._images(batch[fields.RGB].to(self.rgb_mean.device).float() / 255.0, generator)
+        x = self._resized(batch[fields.RGB].to(self.rgb_mean.device))
+        x = self._crop(x, generator).float() / 255.0
         return self._compute((x - self.rgb_mean.float()) / self.rgb_std.float(), image=True)
 
     def _tactile(self, batch, side: str, generator) -> torch.Tensor:
+        """The difference of the resized image to the resized pre-contact frame (resized in
+        one call), cropped."""
         image, background = fields.state_images(batch, side)
-        diff = fields.tactile_difference(image.to(self.rgb_mean.device), background)
-        return self._compute(self._images(diff, generator) / self.tactile_std.float(), image=True)
+        both = torch.cat([image, background.to(image.device)]).to(self.rgb_mean.device)
+        resized_image, resized_background = self._resized(both).chunk(2)
+        diff = fields.tactile_difference(resized_image, resized_background)
+        return self._compute(self._crop(diff, generator) / self.tactile_std.float(), image=True)
 
     def action_columns(self, action_vector: torch.Tensor) -> torch.Tensor:
         """The 12 numbers, or 8 without the pose for the no_pose variant (not normalised)."""

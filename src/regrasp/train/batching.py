@@ -65,10 +65,10 @@ def example_mib(ds: torch.utils.data.Dataset) -> float:
     return per * len(ds) / 2**20
 
 
-def maybe_cached(ds, cache_mib: int, num_workers: int):
+def maybe_cached(ds, cache_mib: float, num_workers: int):
     """(dataset, DataLoader workers): cached in memory with no workers when it fits (per
     process: each DDP rank caches the examples it trains on)."""
-    if cache_mib > 0 and example_mib(ds) <= cache_mib:
+    if cache_mib > 0 and len(ds) and example_mib(ds) <= cache_mib:
         return CachedExamples(ds), 0
     return ds, num_workers
 
@@ -83,12 +83,16 @@ def loader(ds: GraspDataset, sampler=None, batch_size: int = 64, workers: int = 
 
 
 @torch.no_grad()
-def predict_logits(model: VisuoTactileNet, ds: GraspDataset,
-                   workers: int = 0) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def predict_logits(model: VisuoTactileNet, ds: GraspDataset, workers: int = 0,
+                   precision: str = "fp32") -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Logits (float32; computed under bfloat16 autocast for ``precision`` ``bf16``) and
+    labels of every example of ``ds``."""
     model.eval()
     logits, labels = [], []
+    device = model.head.weight.device
     for batch in loader(ds, batch_size=64, workers=workers):
-        logits.append(model(batch).float().cpu().numpy())
+        with torch.autocast(device.type, dtype=torch.bfloat16, enabled=precision == "bf16"):
+            logits.append(model(batch).float().cpu().numpy())
         labels.append(batch[F.LABEL].numpy())
     model.train()
     return np.concatenate(logits), np.concatenate(labels)

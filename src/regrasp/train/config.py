@@ -19,8 +19,9 @@ class TrainConfig:
     weight_decay: float = 0.0
     seed: int = 0
     num_workers: int = 2
-    # Keep the decoded training examples in memory when they fit in this many MiB (0: never);
-    # then one process decodes each example once instead of DataLoader workers every epoch.
+    # Keep the decoded training examples in memory when they fit in this many MiB (0: never),
+    # then the validation examples in what is left; one process decodes each example once
+    # instead of DataLoader workers every epoch.
     cache_mib: int = 0
     calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
     val_fraction: float = 0.1  # of all trials, when no fold is given
@@ -28,20 +29,31 @@ class TrainConfig:
     checkpoint_every: int = 500
     kinds: tuple[str, ...] = KINDS
     label: str = F.LABEL_SIM
+    # regrasp.model.config.PRECISIONS: bf16 runs the forward and backward passes under
+    # bfloat16 autocast (weights, optimizer, loss and calibration stay float32). A run saves
+    # what ``auto`` resolved to.
+    precision: str = "auto"
+    # PyTorch intra-op threads (0: the cores no other process keeps busy when the run starts,
+    # regrasp.cores). Kept for the whole run and saved: the weights depend on it.
+    threads: int = 0
 
 
 TRAIN_PRESETS = {
     "paper": TrainConfig(),
-    "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=4096),
+    # 8 GiB: the paper's 19,350 examples decoded (280 KiB each) fit, training and validation.
+    "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=8192),
+    # Unit tests: one fixed thread, so runs compared bit for bit compute alike on any machine.
     "tiny": TrainConfig(
-        lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20
+        lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20, threads=1
     ),  # fmt: skip
 }
 
 
 def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
                  workers: int | None = None,
-                 cache_mib: int | None = None) -> TrainConfig:  # fmt: skip
+                 cache_mib: int | None = None,
+                 precision: str | None = None,
+                 threads: int | None = None) -> TrainConfig:  # fmt: skip
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
     cfg = TRAIN_PRESETS[preset]
@@ -50,5 +62,7 @@ def train_config(preset: str, iterations: int | None = None, seed: int | None = 
         "seed": seed,
         "num_workers": workers,
         "cache_mib": cache_mib,
+        "precision": precision,
+        "threads": threads,
     }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

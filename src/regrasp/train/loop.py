@@ -17,7 +17,7 @@ import csv
 import json
 import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +28,7 @@ import torch.nn.functional as nnf
 
 from regrasp import fields as F
 from regrasp import fileio
+from regrasp.cores import threads_for
 from regrasp.data.dataset import GraspDataset, action_vector, dataset_roots
 from regrasp.data.shards import COLLECTION_FILE, dataset_fingerprint, read_collection
 from regrasp.data.splits import save_splits, split_rows, subsets
@@ -38,9 +39,16 @@ from regrasp.model.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from regrasp.model.config import model_config
+from regrasp.model.config import model_config, resolve_precision
 from regrasp.model.network import VisuoTactileNet, load_pretrained
-from regrasp.train.batching import IterationBatches, loader, maybe_cached, predict_logits
+from regrasp.train.batching import (
+    CachedExamples,
+    IterationBatches,
+    example_mib,
+    loader,
+    maybe_cached,
+    predict_logits,
+)
 from regrasp.train.config import TRAIN_PRESETS, TrainConfig
 from regrasp.train.metrics import (
     accuracy,
@@ -64,7 +72,7 @@ class Run:
     variant: str
     preset: str
     out: Path
-    splits: dict[str, GraspDataset]
+    splits: dict[str, torch.utils.data.Dataset]  # GraspDatasets (validation: maybe cached)
     fingerprint: str
     sim_config: dict | None
     rank: int = 0
@@ -138,11 +146,14 @@ def data_sim_config(roots: list[Path]) -> dict | None:
     return configs[0]
 
 
-def _optimizer(cfg: TrainConfig, params) -> torch.optim.Optimizer:
+def optimizer(cfg: TrainConfig, params) -> torch.optim.Optimizer:
+    """The config's optimizer, fused (one kernel for all parameters: 4 ms of a 45 ms cpu-preset
+    step here in the for-loop form)."""
     if cfg.optimizer == "adam":
-        return torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+        return torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay, fused=True)
     if cfg.optimizer == "sgd":
-        return torch.optim.SGD(params, lr=cfg.lr, momentum=0.9, weight_decay=cfg.weight_decay)
+        return torch.optim.SGD(params, lr=cfg.lr, momentum=0.9, weight_decay=cfg.weight_decay,
+                               fused=True)  # fmt: skip
     raise ConfigError("optimizer", f"must be adam or sgd, got {cfg.optimizer!r}")
 
 
@@ -164,14 +175,17 @@ def _build(roots: list[Path], out: Path, variant: str, preset: str, cfg: TrainCo
         if state["dataset_fingerprint"] != fingerprint:
             raise CheckpointError(f"{ckpt_path} was trained on another dataset than "
                                   f"{', '.join(map(str, roots))}")  # fmt: skip
+    cfg = _resolved(cfg, device, world, None if state is None else state["train_config"])
+    torch.set_num_threads(cfg.threads)
+    if state is not None:
         model.load_state_dict(state["model"])
     else:
         if pretrained:
             load_pretrained(model, pretrained)
         fit_normalization(model, splits["train"], cfg.seed)
-    model.to(device)
+    model.to(device, memory_format=torch.channels_last)  # oneDNN's fast convolution layout
     net = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
-    opt = _optimizer(cfg, net.parameters())
+    opt = optimizer(cfg, net.parameters())
     drop = max(1, round(cfg.lr_drop_at * cfg.iterations))
     sched = torch.optim.lr_scheduler.MultiStepLR(opt, [drop], gamma=cfg.lr_drop_factor)
     if state is not None:
@@ -180,6 +194,21 @@ def _build(roots: list[Path], out: Path, variant: str, preset: str, cfg: TrainCo
     return Run(model, net, opt, sched, cfg, variant, preset, out, splits, fingerprint,
                data_sim_config(roots), rank, world, device,
                0 if state is None else int(state["iteration"]))  # fmt: skip
+
+
+def _resolved(cfg: TrainConfig, device: torch.device, world: int,
+              saved: dict | None = None) -> TrainConfig:  # fmt: skip
+    """``cfg`` with its machine-dependent settings fixed: the precision that ``auto`` means on
+    ``device`` and the thread count (``threads`` 0: the cores free now, shared by the local DDP
+    ranks). A resumed run keeps what the run it continues resolved: the weights depend on
+    both."""
+    saved = saved or {}
+    precision = saved.get("precision", "auto") if cfg.precision == "auto" else cfg.precision
+    threads = cfg.threads or saved.get("threads", 0)
+    if not threads:
+        local = int(os.environ.get("LOCAL_WORLD_SIZE", world))
+        threads = max(1, threads_for() // local) if local > 1 else threads_for()
+    return replace(cfg, precision=resolve_precision(precision, device.type), threads=threads)
 
 
 def train(data: str | Path | list[str | Path], out: str | Path, variant: str, preset: str,
@@ -196,12 +225,27 @@ def train(data: str | Path | list[str | Path], out: str | Path, variant: str, pr
     model_config(preset, variant)  # a bad name fails before any data is read
     if cfg.iterations < 1:
         raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
+    if cfg.threads < 0:
+        raise ConfigError("threads", f"must be at least 1 (0: automatic), got {cfg.threads}")
     everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
     masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
     if (out / CHECKPOINT_FILE).exists() and not resume:
         raise ConfigError("resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train "
                                     "into a new folder)")  # fmt: skip
-    run = _build(roots, out, variant, preset, cfg, subsets(everything, masks), pretrained, resume)
+    threads_before = torch.get_num_threads()
+    try:  # the run's thread count (set by _build), this process's own again afterwards
+        run = _build(roots, out, variant, preset, cfg, subsets(everything, masks), pretrained,
+                     resume)  # fmt: skip
+        return _run(run, everything, masks, roots, folds, fold, stop_after, progress)
+    finally:
+        torch.set_num_threads(threads_before)
+
+
+def _run(run: Run, everything: GraspDataset, masks: dict, roots: list[Path],
+         folds: int | None, fold: int | None, stop_after: int | None,
+         progress: bool) -> dict[str, Any]:  # fmt: skip
+    """Write the run's config and splits, train, calibrate and write the metrics."""
+    cfg, out, variant, preset = run.cfg, run.out, run.variant, run.preset
     if run.rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         config = {"variant": variant, "preset": preset, "data": [str(d) for d in roots],
@@ -246,7 +290,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     bar = tqdm(total=len(sampler), disable=not progress or rank != 0, desc="train", unit="it")
     run.net.train()
     try:
-        data, workers = maybe_cached(run.splits["train"], cfg.cache_mib, cfg.num_workers)
+        data, workers = _cached(run)
         for it, batch in zip(range(run.start, end), loader(data, sampler, workers=workers),
                              strict=True):  # fmt: skip
             loss = _step(run, batch, it)
@@ -258,7 +302,9 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
                 continue
             val_acc = ""
             if done % cfg.eval_every == 0 or done == cfg.iterations:
-                logits, labels = predict_logits(run.model, run.splits["val"])
+                # a progress figure, in the training's precision (metrics.json: float32)
+                logits, labels = predict_logits(run.model, run.splits["val"],
+                                                precision=cfg.precision)  # fmt: skip
                 val_acc = f"{accuracy(sigmoid(logits), labels):.4f}"
             writer.writerow([done, f"{loss:.5f}", f"{run.sched.get_last_lr()[0]:.3g}", val_acc])
             if done % cfg.checkpoint_every == 0 or done in (end, cfg.iterations):
@@ -271,15 +317,37 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     return seen
 
 
+def _cached(run: Run) -> tuple[torch.utils.data.Dataset, int]:
+    """(training examples, DataLoader workers): the training examples decoded once and kept
+    in memory when they fit in ``cache_mib``, then the validation examples (validated every
+    ``eval_every`` iterations and at the end) in what is left."""
+    cfg = run.cfg
+    data, workers = maybe_cached(run.splits["train"], cfg.cache_mib, cfg.num_workers)
+    left = cfg.cache_mib - (example_mib(data) if isinstance(data, CachedExamples) else 0)
+    run.splits["val"] = maybe_cached(run.splits["val"], left, 0)[0]
+    return data, workers
+
+
 def _step(run: Run, batch: dict, it: int) -> float:
     """One optimisation step on a batch; the random crops are seeded by (seed, iteration)."""
     gen = torch.Generator().manual_seed(run.cfg.seed * 1_000_003 + it)
-    batch = {k: (v.to(run.device) if torch.is_tensor(v) else v) for k, v in batch.items()}
-    loss = nnf.binary_cross_entropy_with_logits(run.net(batch, gen), batch[F.LABEL].float())
-    run.opt.zero_grad(set_to_none=True)
-    loss.backward()
-    run.opt.step()
+    loss = train_step(run.net, run.opt, batch, gen, run.cfg.precision, run.device)
     run.sched.step()
+    return loss
+
+
+def train_step(net: torch.nn.Module, opt: torch.optim.Optimizer, batch: dict,
+               generator: torch.Generator, precision: str,
+               device: torch.device) -> float:  # fmt: skip
+    """Forward, cross-entropy, backward, update; returns the loss. ``precision`` ``bf16``
+    runs the passes under bfloat16 autocast; the logits and the loss are float32."""
+    batch = {k: (v.to(device) if torch.is_tensor(v) else v) for k, v in batch.items()}
+    with torch.autocast(device.type, dtype=torch.bfloat16, enabled=precision == "bf16"):
+        logits = net(batch, generator)
+    loss = nnf.binary_cross_entropy_with_logits(logits.float(), batch[F.LABEL].float())
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    opt.step()
     return loss.item()
 
 

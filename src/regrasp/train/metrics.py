@@ -47,34 +47,54 @@ def expected_calibration_error(probs: np.ndarray, labels: np.ndarray, bins: int 
 
 
 def fit_platt(logits: np.ndarray, labels: np.ndarray, iterations: int = 100) -> tuple[float, float]:
-    """Platt's (a, b) for p = sigmoid(a * logit + b): Newton's method with a backtracking line
-    search on the log loss, with Platt's smoothed targets (N+ + 1) / (N+ + 2), 1 / (N- + 2)."""
-    y = labels > 0.5
+    """Platt's (a, b) for p = sigmoid(a * logit + b), minimising the log loss against Platt's
+    smoothed targets (N+ + 1) / (N+ + 2), 1 / (N- + 2) with a >= 0: the scaling may flatten the
+    model (a = 0, the base rate, for logits that carry no information) but never invert it.
+
+    Damped Newton on logits scaled into [-1, 1]: a step is taken only when it lowers the loss
+    (halved until it does, else the fit stops), so separable, constant or extreme logits (all
+    +-1e6, say) cannot throw it off; a step that would make a negative is cut at a = 0."""
+    y = np.asarray(labels) > 0.5
     n_pos, n_neg = int(y.sum()), int((~y).sum())
     t = np.where(y, (n_pos + 1) / (n_pos + 2), 1 / (n_neg + 2))
     x = np.asarray(logits, dtype=np.float64)
+    if x.size == 0:
+        raise ValueError("fit_platt needs at least one example")
+    scale = max(float(np.max(np.abs(x))), 1.0)  # large logits only: never divide by ~0
+    x = x / scale
 
     def loss(a: float, b: float) -> float:
         z = a * x + b  # log(1 + e^z) - t z, computed stably
         return float(np.sum(np.logaddexp(0.0, z) - t * z))
 
-    a, b = 1.0, 0.0
+    a, b = 0.0, 0.0
     current = loss(a, b)
     for _ in range(iterations):
         p = sigmoid(a * x + b)
         g = np.array([np.sum((p - t) * x), np.sum(p - t)])
-        w = p * (1 - p) + 1e-12
+        w = p * (1 - p)
         h = np.array([[np.sum(w * x * x), np.sum(w * x)], [np.sum(w * x), np.sum(w)]])
-        step = np.linalg.solve(h + 1e-9 * np.eye(2), g)
-        scale = 1.0
-        while scale > 1e-8 and loss(a - scale * step[0], b - scale * step[1]) > current:
-            scale /= 2
-        a, b = a - scale * step[0], b - scale * step[1]
-        new = loss(a, b)
-        if current - new < 1e-12 * max(1.0, abs(current)):
+        step = np.linalg.solve(h + 1e-9 * (np.trace(h) + 1e-12) * np.eye(2), g)
+        if step[0] > a:  # the step would make a negative: stop a at 0
+            if a > 0.0:
+                step *= a / step[0]
+            else:  # already at 0: move b alone
+                step[0] = 0.0
+        accepted = False
+        for _halving in range(60):
+            trial = loss(a - step[0], b - step[1])
+            if trial < current:
+                accepted = True
+                break
+            step = step / 2
+        if not accepted:
             break
-        current = new
-    return float(a), float(b)
+        a, b = max(0.0, a - step[0]), b - step[1]
+        done = current - trial < 1e-12 * max(1.0, abs(current))
+        current = trial
+        if done:
+            break
+    return float(a / scale), float(b)
 
 
 def reliability_diagram(labels: np.ndarray, before: np.ndarray, after: np.ndarray,

@@ -30,3 +30,9 @@ class UnknownNameError(RegraspError, KeyError):
 class CommandError(RegraspError):
     """A command the simulated robot cannot carry out (a pose outside the workspace, a force
     outside the gripper's range, a malformed action); nothing was moved."""
+
+
+def first_line(exc: BaseException) -> str:
+    """The gist of another library's error for a one-line message (torch.load's weights_only
+    refusal, for one, runs to 20 lines)."""
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]

@@ -39,6 +39,7 @@ SEED = "seed"
 GEL = "gel"  # which gel the GelSights wore (0: the calibrated one; regrasp.sim.gelsight_noise)
 KIND = "kind"  # grasp | hold | release
 OBJECT_NAME = "object_name"
+OBJECT_NAME_MAX_CHARS = 64  # stored as fixed-length ASCII (data.schema.STRING_FIELDS)
 
 
 def tactile_difference(image: Any, background: Any) -> Any:

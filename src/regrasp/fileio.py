@@ -57,3 +57,40 @@ def save_figure(fig, path: Path, dpi: int = 110) -> None:
     canvas.draw()
     image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
     save_png(path, image.convert("RGB"))
+
+
+# Output folders carry a marker naming the command that made them; another command, or one
+# writing into a non-empty folder it did not make, is refused unless forced.
+KIND_FILE = ".regrasp-kind"
+FOLDER_KINDS = ("collection", "training", "crossval", "evaluation", "oracle", "min_force",
+                "analysis", "demo", "sim_demo")  # fmt: skip
+# Folders written before the markers existed, recognised by the file only their kind writes.
+_LEGACY_SIGNS = {"collection": "collection.json", "training": "checkpoint.pt",
+                 "crossval": "crossval.json", "oracle": "oracle_config.json"}  # fmt: skip
+
+
+def claim_folder(folder: Path, kind: str, force: bool = False) -> Path:
+    """Make ``folder`` (created if missing) the output folder of a ``kind`` command, or check
+    that it already is one. Refused (``RegraspError``, nothing written) when it is a file, is
+    marked as another kind's, or is not empty and unmarked, unless ``force``."""
+    from regrasp.errors import RegraspError
+
+    if kind not in FOLDER_KINDS:
+        raise ValueError(f"unknown folder kind {kind!r}")
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise RegraspError(f"{folder}: a file, not a folder")
+    marker = folder / KIND_FILE
+    found = marker.read_text().strip() if marker.is_file() else None
+    if found is None and folder.is_dir() and any(folder.iterdir()):
+        sign = _LEGACY_SIGNS.get(kind)
+        found = kind if sign and (folder / sign).exists() else "unmarked"
+    if found not in (None, kind) and not force:
+        what = ("is not empty and was not made by regrasp" if found == "unmarked"
+                else f"holds a {found} run, not a {kind} one")  # fmt: skip
+        raise RegraspError(f"{folder} {what}: choose another folder (or --force to write "
+                           "into it anyway)")  # fmt: skip
+    folder.mkdir(parents=True, exist_ok=True)
+    if not marker.is_file() or found != kind:
+        write_text(marker, kind + "\n")
+    return folder

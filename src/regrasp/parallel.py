@@ -4,6 +4,7 @@ spawned local processes. Used by the data collection and the oracle."""
 from __future__ import annotations
 
 import multiprocessing
+import signal
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
@@ -13,6 +14,7 @@ _WORKER: Callable | None = None
 
 def _init(make: Callable, args: tuple) -> None:
     global _WORKER
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     _WORKER = make(*args)
 
 
@@ -33,7 +35,15 @@ def map_unordered(make: Callable, args: tuple, jobs: Iterable, workers: int) -> 
         yield from map(worker, jobs)
         return
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_init,
-                             initargs=(make, args)) as pool:  # fmt: skip
+    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_init,
+                               initargs=(make, args))  # fmt: skip
+    try:
         for future in as_completed([pool.submit(_run, job) for job in jobs]):
             yield future.result()
+    except BaseException:  # Ctrl-C, a failed job, a consumer that stopped: stop the workers
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:  # a job cut short leaves at most a .tmp file behind
+            process.terminate()
+        raise
+    pool.shutdown()

@@ -87,7 +87,11 @@ def test_resume_continues_exactly(small_dataset, tmp_path, trained):
     assert load_checkpoint(out)["iteration"] == 5
     with pytest.raises(ValueError, match="resume is needed"):
         train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False)
+    with open(out / "log.csv", "a") as log:  # killed after logging iterations 6-7 unsaved
+        log.write("6,0.1,0.003,\n7,0.1,0.003,\n")
     train(small_dataset, out, "tactile_vision", "tiny", CFG, resume=True, progress=False)
+    iterations = [r.split(",")[0] for r in (out / "log.csv").read_text().splitlines()[1:]]
+    assert iterations == [str(i) for i in range(1, 13)]  # each once, in order
     a = load_checkpoint(out)["model"]
     b = load_checkpoint(trained[0])["model"]
     for key in a:

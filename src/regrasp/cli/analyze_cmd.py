@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("analyze", help="figures of what the learned model does")
@@ -30,12 +32,14 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--policy-name", default="tactile_vision", help="for the histogram title")
     p.add_argument("--out", type=Path, required=True)
+    add_force(p)
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
     from regrasp.evaluate.analyses import run_analyses
 
+    claim(args, "analysis")
     results = run_analyses(args.out, args.model, args.no_pose, args.episodes, args.policy_name)
     for name in results:
         print(f"wrote {args.out / (name + '.png')}")

@@ -6,8 +6,9 @@ import time
 from functools import partial
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
 from regrasp.collect.protocol import CollectConfig, OnPolicyConfig, TrialConfig
-from regrasp.collect.workers import BACKENDS, collect
+from regrasp.collect.workers import BACKENDS, check_collect, collect
 from regrasp.errors import ConfigError
 from regrasp.sim.objects import load_object_set
 
@@ -34,16 +35,17 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--exploration",
         type=float,
-        default=0.2,
+        default=None,
         help="with --policy: the fraction of trials with a random regrasp (0.2)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(run=run, kept="finished shards are kept; the same command resumes")
 
 
 def run(args) -> int:
-    if args.shard_trials < 1:
-        raise ConfigError("shard_trials", f"must be at least 1, got {args.shard_trials}")
+    if args.exploration is not None and args.policy is None:
+        raise ConfigError("exploration", "needs --policy (on-policy collection)")
     objects = load_object_set(args.objects)
     on_policy, factory = None, None
     if args.policy is not None:
@@ -51,13 +53,16 @@ def run(args) -> int:
         from regrasp.policy.build import checked_learned_policy
 
         load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
-        on_policy = OnPolicyConfig(checkpoint=str(args.policy), exploration=args.exploration,
+        chosen = {} if args.exploration is None else {"exploration": args.exploration}
+        on_policy = OnPolicyConfig(checkpoint=str(args.policy), **chosen,
                                    checkpoint_sha256=checkpoint_sha256(args.policy))  # fmt: skip
         factory = partial(checked_learned_policy, on_policy.checkpoint, on_policy.checkpoint_sha256,
                           on_policy.threshold)  # fmt: skip
     cfg = CollectConfig(objects=str(args.objects), seed=args.seed,
                         trial=TrialConfig(gels=args.gels),
                         shard_trials=args.shard_trials, on_policy=on_policy)  # fmt: skip
+    check_collect(args.trials, cfg, args.workers, args.backend, args.address, factory is not None)
+    claim(args, "collection")
     start = time.perf_counter()
     added = collect(objects, args.trials, args.out, cfg, workers=args.workers,
                     backend=args.backend, address=args.address,

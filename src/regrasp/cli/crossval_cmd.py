@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRECISIONS, PRESETS, VARIANTS
 
@@ -31,7 +32,10 @@ def add_parser(sub) -> None:
                    help="PyTorch threads (default: the cores no other process keeps busy at "
                         "the start; kept for the run, as the weights depend on it)")  # fmt: skip
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(
+        run=run, kept="finished runs and the last checkpoint are kept; the same command resumes"
+    )
 
 
 def run(args) -> int:
@@ -43,6 +47,7 @@ def run(args) -> int:
     cfg = train_config(args.preset, args.iterations, args.seed, args.workers,
                        precision=args.precision, threads=args.threads)  # fmt: skip
     variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
+    claim(args, "crossval")
     crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
              progress=not args.no_progress)  # fmt: skip
     print((args.out / "table1.md").read_text())

@@ -16,7 +16,13 @@ def add_parser(sub) -> None:
     info = dsub.add_parser("info", help="counts, success rate, label agreement, size")
     info.add_argument("dir", type=Path)
     info.add_argument("--json", action="store_true", help="one JSON object")
+    info.add_argument("--verify", action="store_true", help="read every chunk of every shard")
     info.set_defaults(run=run_info)
+    verify = dsub.add_parser("verify", help="read every chunk of every shard; name what is "
+                                            "broken (exit status 2 if anything is)")  # fmt: skip
+    verify.add_argument("dir", type=Path)
+    verify.add_argument("--json", action="store_true", help="one JSON object")
+    verify.set_defaults(run=run_info, verify=True)
     show = dsub.add_parser("show", help="a PNG grid of examples")
     show.add_argument("dir", type=Path)
     show.add_argument("--out", type=Path, required=True, help="PNG file to write")
@@ -30,9 +36,10 @@ def add_parser(sub) -> None:
 
 
 def run_info(args) -> int:
-    summary = summarize(args.dir)
+    """Exit status 2 when the folder has problems (corrupt chunks, a trial in two shards)."""
+    summary = summarize(args.dir, verify=args.verify)
     print(json.dumps(summary) if args.json else format_summary(summary))
-    return 0
+    return 2 if summary["problems"] else 0
 
 
 def run_show(args) -> int:

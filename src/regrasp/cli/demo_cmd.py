@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
 from regrasp.pipeline.demo import SCALES
 
 
@@ -18,12 +19,14 @@ def add_parser(sub) -> None:
         help="small: ~15 min on 2 CPU cores; paper: the paper's sizes (a GPU)",
     )
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(run=run, kept="finished stages are kept; the same command resumes")
 
 
 def run(args) -> int:
     from regrasp.pipeline.demo import run_demo
 
+    claim(args, "demo")
     page = run_demo(args.out, args.scale, progress=not args.no_progress)
     print(f"wrote {page} and {page.with_suffix('.md')}")
     return 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRECISIONS
 from regrasp.plan.objectives import OBJECTIVES
@@ -52,7 +53,8 @@ def add_parser(sub) -> None:
         "default: the world the model's data was collected in, else the default world",
     )
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(run=run, kept="nothing of this evaluation was written")
 
 
 def sim_config_from_file(path: str | None):
@@ -83,9 +85,14 @@ def run(args) -> int:
 
     objects = load_object_set(args.objects)
     policy = policy_from_args(args)
+    sim = sim_config_from_file(args.sim_config)
+    if args.trials < 1:
+        raise ConfigError("trials", f"must be at least 1, got {args.trials}")
+    if args.max_regrasps < 0:
+        raise ConfigError("max_regrasps", f"must be at least 0, got {args.max_regrasps}")
+    claim(args, "evaluation")
     result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
-                      args.max_regrasps, progress=not args.no_progress,
-                      sim=sim_config_from_file(args.sim_config))  # fmt: skip
+                      args.max_regrasps, progress=not args.no_progress, sim=sim)  # fmt: skip
     config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()
               if k != "run"}  # fmt: skip
     # what --precision auto resolved to on this machine (None: a policy without a model)

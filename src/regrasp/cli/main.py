@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import sys
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
@@ -61,19 +63,57 @@ def _flag(parser: argparse.ArgumentParser, command: str, param: str) -> str:
     return param
 
 
+# Exit statuses: 2 bad input, 3 the environment (disk, permissions), 130 interrupted.
+EXIT_INPUT, EXIT_ENVIRONMENT, EXIT_INTERRUPTED = 2, 3, 130
+ENVIRONMENT_ERRNOS = {
+    errno.ENOSPC: "no space left on device",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "operation not permitted",
+    errno.EROFS: "read-only file system",
+    errno.ENOTDIR: "a path component is a file, not a folder",
+    errno.EISDIR: "is a folder, not a file",
+}
+
+
+def _environment_message(exc: OSError) -> str:
+    where = exc.filename or ""
+    cause = ENVIRONMENT_ERRNOS[exc.errno]
+    return f"{cause}{f' ({where})' if where else ''}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Expected failures (bad input, unusable files; ``RegraspError`` and missing or existing
-    files) are reported in one line with exit status 2; anything else is a bug and raises."""
+    files) are reported in one line with exit status 2; a full disk, a missing permission or a
+    read-only file system in one line with status 3; Ctrl-C with 130, each saying what was
+    kept (the command's ``kept``). Anything else is a bug and raises."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    kept = getattr(args, "kept", "")
+    name = f"regrasp {args.command}"
     try:
         return int(args.run(args) or 0)
     except ConfigError as exc:
-        flag = _flag(parser, args.command, exc.param)
-        print(f"regrasp {args.command}: error: {flag} {exc.problem}", file=sys.stderr)
+        print(f"{name}: error: {_flag(parser, args.command, exc.param)} {exc.problem}",
+              file=sys.stderr)  # fmt: skip
     except (RegraspError, FileNotFoundError, FileExistsError) as exc:
-        print(f"regrasp {args.command}: error: {exc}", file=sys.stderr)
-    return 2
+        print(f"{name}: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted{f'; {kept}' if kept else ''}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `regrasp dataset info DIR | head -1`: the reader left
+        try:  # nothing more reaches the closed pipe, not even the flush at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return EXIT_INPUT
+    except OSError as exc:
+        if exc.errno not in ENVIRONMENT_ERRNOS:
+            raise
+        print(f"{name}: error: {_environment_message(exc)}{f'; {kept}' if kept else ''}",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_ENVIRONMENT
+    return EXIT_INPUT
 
 
 if __name__ == "__main__":

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("min-force", help="max_success vs min_force grasps of one object")
@@ -15,6 +17,7 @@ def add_parser(sub) -> None:
     p.add_argument("--threshold", type=float, default=0.9)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True)
+    add_force(p)
     p.set_defaults(run=run)
 
 
@@ -27,6 +30,7 @@ def run(args) -> int:
     objects.get(args.object)
     policies = {o: build_policy("learned", args.checkpoint, o, "random", args.threshold)
                 for o in ("max_success", "min_force")}  # fmt: skip
+    claim(args, "min_force")
     min_force_experiment(objects, args.object, policies, args.out, args.trials, args.seed)
     print((args.out / "min_force.md").read_text())
     return 0

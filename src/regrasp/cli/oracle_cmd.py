@@ -7,6 +7,8 @@ import os
 from functools import partial
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("oracle", help="replay K regrasps from each evaluation start")
@@ -20,7 +22,8 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int, default=0, help="processes (0: all cores)")
     p.add_argument("--out", type=Path, required=True, help="run folder (resumed if present)")
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(run=run, kept="finished starts are kept; the same command resumes")
 
 
 def run(args) -> int:
@@ -40,6 +43,7 @@ def run(args) -> int:
                        checkpoint=None if args.checkpoint is None else str(args.checkpoint),
                        checkpoint_sha256=sha)  # fmt: skip
     workers = args.workers or max(1, os.cpu_count() or 1)
+    claim(args, "oracle")
     result = run_oracle(sets, cfg, args.out, workers, factory, progress=not args.no_progress)
     print((args.out / "oracle.md").read_text())
     for name, s in result["sets"].items():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from regrasp.cli.common import add_force, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRECISIONS, PRESETS, VARIANTS
 
@@ -45,7 +46,8 @@ def add_parser(sub) -> None:
         help="keep decoded examples in memory up to this size (0: never; default: the preset's)",
     )
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(run=run)
+    add_force(p)
+    p.set_defaults(run=run, kept="the last checkpoint is kept; continue with --resume")
 
 
 def run(args) -> int:
@@ -56,6 +58,7 @@ def run(args) -> int:
                        args.precision, args.threads)  # fmt: skip
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")
+    claim(args, "training")
     m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,
               args.pretrained, args.resume, progress=not args.no_progress,
               stop_after=args.stop_after)  # fmt: skip

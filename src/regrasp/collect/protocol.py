@@ -72,6 +72,12 @@ class CollectConfig:
     shard_trials: int = 25
     on_policy: OnPolicyConfig | None = None  # None: the paper's random regrasps
 
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError("seed", f"must be a whole number of at least 0, got {self.seed!r}")
+        if self.shard_trials < 1:
+            raise ConfigError("shard_trials", f"must be at least 1, got {self.shard_trials}")
+
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         if self.on_policy is None:  # random-regrasp datasets read as before on-policy existed

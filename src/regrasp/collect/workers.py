@@ -9,6 +9,7 @@ system for ``--backend ray``).
 from __future__ import annotations
 
 import json
+import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
@@ -20,11 +21,13 @@ from regrasp import fileio
 from regrasp.collect.protocol import CollectConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import (
+    BROKEN_SUFFIX,
     COLLECTION_FILE,
     DatasetError,
     list_shards,
     read_index,
     shard_name,
+    verify_shard,
     write_shard,
 )
 from regrasp.errors import ConfigError
@@ -61,7 +64,8 @@ def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
 
 
 def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int]:
-    """Create or check the output folder; delete unfinished shards; return finished trial ids.
+    """Create or check the output folder; delete unfinished shards; quarantine broken ones
+    (every chunk is read: ``verify_shard``); return finished trial ids.
 
     A folder collected with another configuration (seed, objects, ranges) is refused rather
     than mixed."""
@@ -85,6 +89,12 @@ def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int
         stale.unlink()
     done: set[int] = set()
     for shard in list_shards(out):
+        problem = verify_shard(shard)
+        if problem is not None:  # kept for inspection, out of the dataset; its trials redone
+            shard.rename(shard.with_name(shard.name + BROKEN_SUFFIX))
+            print(f"quarantined {problem}; renamed to {shard.name + BROKEN_SUFFIX}, its trials "
+                  "are collected again", file=sys.stderr)  # fmt: skip
+            continue
         ids = read_index(shard)[F.TRIAL_ID]
         dup = done.intersection(ids.tolist())
         if dup:
@@ -176,11 +186,9 @@ def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out
             ray.shutdown()
 
 
-def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, workers: int = 1,
-            backend: str = "local", address: str | None = None, progress: bool = True,
-            policy_factory: PolicyFactory | None = None) -> ChunkSummary:  # fmt: skip
-    """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added. An
-    on-policy collection (``cfg.on_policy``) needs ``policy_factory``."""
+def check_collect(n_trials: int, cfg: CollectConfig, workers: int = 1, backend: str = "local",
+                  address: str | None = None, has_policy: bool = False) -> None:  # fmt: skip
+    """``collect``'s arguments checked, before anything is written (ConfigError)."""
     if n_trials < 1:
         raise ConfigError("trials", f"must be at least 1, got {n_trials}")
     if workers < 1:
@@ -189,8 +197,16 @@ def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, wo
         raise ConfigError("backend", f"must be one of {BACKENDS}, got {backend!r}")
     if address and backend != "ray":
         raise ConfigError("address", "needs the ray backend")
-    if (cfg.on_policy is None) != (policy_factory is None):
+    if (cfg.on_policy is not None) != has_policy:
         raise ConfigError("policy_factory", "is needed exactly when collecting on-policy")
+
+
+def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, workers: int = 1,
+            backend: str = "local", address: str | None = None, progress: bool = True,
+            policy_factory: PolicyFactory | None = None) -> ChunkSummary:  # fmt: skip
+    """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added. An
+    on-policy collection (``cfg.on_policy``) needs ``policy_factory``."""
+    check_collect(n_trials, cfg, workers, backend, address, policy_factory is not None)
     done = prepare_output(out, cfg, objects)
     chunks = plan_chunks(done, n_trials, cfg.shard_trials)
     total = ChunkSummary()

@@ -92,7 +92,13 @@ class GraspDataset(torch.utils.data.Dataset):
 
     def __getitem__(self, i: int) -> dict[str, Any]:
         s, r = self._rows[i]
-        f = self._file(s)
+        try:
+            return self._read(self._file(s), r)
+        except OSError as exc:  # a corrupt chunk fails inside HDF5's filters, naming no file
+            raise DatasetError(f"{self.shards[s]}: row {r} is unreadable ({exc}); `regrasp "
+                               "dataset verify` names every broken shard") from exc  # fmt: skip
+
+    def _read(self, f, r: int) -> dict[str, Any]:
         item: dict[str, Any] = {name: torch.from_numpy(f[name][r]) for name in IMAGE_FIELDS}
         pose, action, frame = f[F.POSE][r], f[F.ACTION][r], f[F.ACTION_GRIPPER_FRAME][r]
         item[F.POSE] = torch.from_numpy(pose)

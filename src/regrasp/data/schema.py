@@ -27,5 +27,5 @@ VECTOR_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
     F.SEED: (np.int64, ()),
     F.GEL: (np.int32, ()),
 }
-STRING_FIELDS = {F.KIND: 8, F.OBJECT_NAME: 64}  # fixed-length ASCII
+STRING_FIELDS = {F.KIND: 8, F.OBJECT_NAME: F.OBJECT_NAME_MAX_CHARS}  # fixed-length ASCII
 ALL_FIELDS = IMAGE_FIELDS + tuple(VECTOR_FIELDS) + tuple(STRING_FIELDS)

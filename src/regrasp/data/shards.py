@@ -1,13 +1,15 @@
 """HDF5 shards: written whole and finalized atomically, so a crash never corrupts one.
 
-A shard is written as ``shard-*.h5.tmp``, flushed, closed and renamed to ``shard-*.h5``; only
-names ending in ``.h5`` are ever read. A killed writer leaves at most a ``.tmp`` behind, which
-the next collection run deletes and redoes.
+A shard is built in memory, written as ``shard-*.h5.tmp``, synced and renamed to
+``shard-*.h5``; only names ending in ``.h5`` are ever read. A failed write (a full disk)
+removes its ``.tmp``; a killed writer leaves at most a ``.tmp`` behind, which the next
+collection run deletes and redoes.
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 from pathlib import Path
@@ -28,6 +30,7 @@ from regrasp.data.schema import (
 from regrasp.errors import RegraspError
 
 SHARD_GLOB = "shard-*.h5"
+BROKEN_SUFFIX = ".broken"  # a shard found corrupt on resume, kept aside (never read)
 COLLECTION_FILE = "collection.json"  # the collection's config, beside its shards
 COMPRESSION = {"compression": "gzip", "compression_opts": 4}
 
@@ -58,9 +61,15 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
     missing = [f for f in ALL_FIELDS if f not in examples[0]]
     if missing:
         raise ValueError(f"examples lack the fields {missing}")
-    tmp = path.with_name(path.name + ".tmp")
     n = len(examples)
-    with h5py.File(tmp, "w") as f:
+    for name, length in STRING_FIELDS.items():  # checked before anything is written
+        longest = max((str(e[name]) for e in examples), key=len)
+        if len(longest.encode("ascii", "replace")) > length:
+            raise DatasetError(f"{path}: {name} longer than {length} characters: {longest}")
+    # Built in memory, then written by plain file I/O: a full disk raises one OSError (ENOSPC)
+    # here, where HDF5 writing to a full disk crashed the process while closing the file.
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as f:
         f.attrs["schema_version"] = SCHEMA_VERSION
         f.attrs["package_version"] = regrasp.__version__
         for key, value in attrs.items():
@@ -73,14 +82,17 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
             f.create_dataset(name, data=data)
         for name, length in STRING_FIELDS.items():
             values = [str(e[name]).encode("ascii") for e in examples]
-            if max(map(len, values)) > length:
-                longest = max(values, key=len)
-                raise DatasetError(f"{path}: {name} longer than {length} characters: {longest}")
             f.create_dataset(name, data=np.array(values, dtype=f"S{length}"))
-        f.flush()
-    with open(tmp, "rb+") as fh:
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(buffer.getbuffer())
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     _fsync_dir(path.parent)
     return path.stat().st_size
 
@@ -128,6 +140,37 @@ def read_index(path: Path) -> dict[str, np.ndarray]:
         except Exception as exc:
             raise DatasetError(f"{path}: corrupt shard ({exc})") from exc
     return out
+
+
+def shard_trials(path: Path) -> tuple[int, int] | None:
+    """(first, last) trial id from a shard's name, which survives a broken file."""
+    parts = Path(path).name.split(".")[0].split("-")
+    if len(parts) != 3 or not (parts[1].isdigit() and parts[2].isdigit()):
+        return None
+    first, n = int(parts[1]), int(parts[2])
+    return first, first + n - 1
+
+
+def verify_shard(path: Path) -> str | None:
+    """Read every chunk of every field; None when the shard is whole, else one line naming
+    the file, its trials and the first unreadable field and row."""
+    trials = shard_trials(path)
+    where = f"{path} (trials {trials[0]}-{trials[1]})" if trials else str(path)
+    try:
+        f = open_shard(path)
+    except DatasetError as exc:
+        return f"{where}: {exc}".replace(f"{path}: ", "", 1)
+    with f:
+        for name in ALL_FIELDS:
+            data = f[name]
+            rows = range(data.shape[0]) if data.chunks else [slice(None)]
+            for row in rows:
+                try:
+                    data[row]
+                except Exception:  # a corrupt chunk fails inside HDF5's filters
+                    at = "" if isinstance(row, slice) else f", row {row}"
+                    return f"{where}: field {name}{at} is unreadable (corrupt data)"
+    return None
 
 
 def read_collection(root: Path) -> dict[str, Any]:

@@ -13,13 +13,33 @@ from PIL import Image, ImageDraw
 from regrasp import fields as F
 from regrasp import fileio
 from regrasp.data.schema import KINDS
-from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
+from regrasp.data.shards import (
+    BROKEN_SUFFIX,
+    DatasetError,
+    list_shards,
+    open_shard,
+    read_index,
+    verify_shard,
+)
 from regrasp.errors import ConfigError
 from regrasp.sim.montage import tactile_change
 
 
-def summarize(root: str | Path) -> dict[str, Any]:
-    """Counts per object and kind, trial success rate, tactile-label agreement, bytes."""
+def _ranges(ids: list[int]) -> list[str]:
+    """[3, 4, 5, 9] -> ["3-5", "9"]."""
+    out: list[list[int]] = []
+    for i in sorted(ids):
+        if out and i == out[-1][1] + 1:
+            out[-1][1] = i
+        else:
+            out.append([i, i])
+    return [f"{a}-{b}" if a != b else str(a) for a, b in out]
+
+
+def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
+    """Counts per object and kind, trial success rate, tactile-label agreement, bytes; and
+    what is wrong: trial ids in two shards, trials missing below the highest one (a removed
+    shard), quarantined shards, and with ``verify`` every chunk read (``problems``)."""
     root = Path(root)
     if not root.is_dir():
         raise DatasetError(f"{root}: no such dataset folder")
@@ -29,8 +49,15 @@ def summarize(root: str | Path) -> dict[str, Any]:
     kinds, objects, trials = Counter(), Counter(), {}
     agree_examples = 0
     n = 0
+    problems = [p for p in map(verify_shard, shards) if p] if verify else []
+    owner: dict[int, str] = {}
     for shard in shards:
         idx = read_index(shard)
+        for t in set(idx[F.TRIAL_ID].tolist()):
+            if t in owner:
+                problems.append(f"trial {t} is in both {owner[t]} and {shard.name} (a copied "
+                                "shard?)")  # fmt: skip
+            owner[int(t)] = shard.name
         n += len(idx[F.KIND])
         kinds.update(idx[F.KIND].tolist())
         agree_examples += int((idx[F.LABEL_SIM] == idx[F.LABEL_TACTILE]).sum())
@@ -57,6 +84,10 @@ def summarize(root: str | Path) -> dict[str, Any]:
         "bytes": total_bytes,
         "bytes_per_example": total_bytes / max(1, n),
         "shards": len(shards),
+        "missing_trials": _ranges(sorted(set(range(max(owner) + 1)) - set(owner))),
+        "quarantined": sorted(p.name for p in root.glob("shard-*" + BROKEN_SUFFIX)),
+        "verified": verify,
+        "problems": problems,
     }
 
 
@@ -72,6 +103,14 @@ def format_summary(s: dict[str, Any]) -> str:
         f"trials per object ({len(s['objects'])} objects):",
     ]
     lines += [f"  {name:<24} {count}" for name, count in s["objects"].items()]
+    if s["missing_trials"]:
+        lines.append(f"missing trials {', '.join(s['missing_trials'])} (a removed shard? the "
+                     "same `regrasp collect` command collects them again)")  # fmt: skip
+    if s["quarantined"]:
+        lines.append(f"quarantined (found corrupt, not read): {', '.join(s['quarantined'])}")
+    lines += [f"problem: {p}" for p in s["problems"]]
+    if s["verified"] and not s["problems"]:
+        lines.append("verified: every chunk of every shard reads")
     return "\n".join(lines)
 
 

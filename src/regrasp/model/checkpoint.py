@@ -9,6 +9,7 @@ and the Platt parameters are model buffers, so they are inside the model's state
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ import torch
 
 from regrasp import fileio
 from regrasp.data.schema import SCHEMA_VERSION
-from regrasp.errors import RegraspError
+from regrasp.errors import RegraspError, first_line
 from regrasp.model.config import ModelConfig
 from regrasp.model.network import VisuoTactileNet
 from regrasp.sim.config import SimConfig
@@ -72,7 +73,11 @@ def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset:
         "extra": json.dumps(extra or {}),
         "sim_config": json.dumps(sim_config),
     }
-    fileio.replace_atomically(path, lambda tmp: torch.save(payload, tmp))
+    # Serialised in memory, written by plain file I/O: a full disk is an OSError (ENOSPC)
+    # naming the file, where torch.save's own writer says "basic_ios::clear: iostream error".
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
 
 
 def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:
@@ -83,7 +88,8 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # pickle, zip and safety errors alike
-        raise CheckpointError(f"{path}: not a readable regrasp checkpoint ({exc})") from exc
+        raise CheckpointError(f"{path}: not a readable regrasp checkpoint "
+                              f"({first_line(exc)})") from exc  # fmt: skip
     if not isinstance(ckpt, dict) or "checkpoint_version" not in ckpt:
         raise CheckpointError(f"{path}: not a regrasp checkpoint")
     if ckpt["checkpoint_version"] != CHECKPOINT_VERSION:

@@ -132,7 +132,8 @@ class RegraspEnv(gym.Env):
             raise CommandError(
                 f"action {ACTION_NAMES[i]} = {a[i]:.4g} is outside [{low[i]:.4g}, {high[i]:.4g}]"
             )
-        done = regrasp(self.world, np.clip(a[:4], low[:4], high[:4]), a[4], lift=a[5] > 0.5)
+        a = np.clip(a, low, high)  # within the tolerance: exactly at the limit, force included
+        done = regrasp(self.world, a[:4], float(a[4]), lift=a[5] > 0.5)
         self._steps += 1
         reward, terminated = 0.0, False
         info_extra: dict[str, Any] = {"motion": done.motion, "force_n": done.force_n}

@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from regrasp.errors import ConfigError, RegraspError, UnknownNameError
+from regrasp.fields import OBJECT_NAME_MAX_CHARS
+from regrasp.sim.yaml_text import load_unique_keys, read_utf8
 
 PRIMITIVE_SHAPES = ("box", "cylinder", "sphere", "capsule", "ellipsoid")
 SHAPES = PRIMITIVE_SHAPES + ("mesh", "compound")
@@ -27,20 +28,13 @@ MATERIALS = ("matte", "dark", "glossy", "transparent")
 SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 3}
 BUILTIN_SETS = ("train", "easy", "hard")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
-_OBJECT_KEYS = {
-    "name",
-    "shape",
-    "size",
-    "mesh",
-    "scale",
-    "parts",
-    "mass",
-    "com",
-    "friction",
-    "softness",
-    "rgba",
-    "material",
-}
+# Sanity bounds that catch unit slips (grams written as kilograms, millimetres as metres):
+# the simulated table and the WSG-50 (110 mm stroke) hold nothing near them.
+MAX_MASS_KG, MAX_SIZE_M = 10.0, 0.5
+
+
+_OBJECT_KEYS = {"name", "shape", "size", "mesh", "scale", "parts", "mass", "com", "friction",
+                "softness", "rgba", "material"}  # fmt: skip
 _PART_KEYS = {"shape", "size", "pos", "quat"}
 
 
@@ -227,7 +221,7 @@ class _Field:
         out = []
         for i, v in enumerate(value):
             if positive:
-                out.append(self.number(f"{field}[{i}]", v, lo=0.0))
+                out.append(self.number(f"{field}[{i}]", v, lo=0.0, hi=hi))
             else:
                 out.append(self.number(f"{field}[{i}]", v, lo=lo, lo_open=False, hi=hi))
         return tuple(out)
@@ -266,9 +260,12 @@ def _parse_mesh(ctx: _Field, raw: dict, base_dir: Path | None) -> tuple[Path, tu
     if mesh_path.suffix.lower() not in (".obj", ".stl"):
         raise ctx.fail("mesh", f"must be an .obj or .stl file, got {mesh_path.name}")
     try:
-        mesh_vertices(mesh_path)
+        vertices = mesh_vertices(mesh_path)
     except Exception as exc:  # trimesh raises many kinds
         raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
+    if len(vertices) < 4 or np.ptp(vertices, axis=0).min() <= 0:
+        raise ctx.fail("mesh", f"{mesh_path}: {len(vertices)} vertices spanning no volume (a "
+                               "solid needs 4 or more, not in one plane)")  # fmt: skip
     if "scale" not in raw:
         return mesh_path, (1.0, 1.0, 1.0)
     s = raw["scale"]
@@ -301,10 +298,13 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     name = raw["name"]
     if not isinstance(name, str) or not _NAME_RE.match(name):
         raise ctx.fail("name", f"must use only letters, digits, _ and -, got {name!r}")
+    if len(name) > OBJECT_NAME_MAX_CHARS:
+        raise ctx.fail("name", f"must be at most {OBJECT_NAME_MAX_CHARS} characters, got "
+                               f"{len(name)}")  # fmt: skip
     shape = raw["shape"]
     if shape not in SHAPES:
         raise ctx.fail("shape", f"must be one of {' | '.join(SHAPES)}, got {shape!r}")
-    mass = ctx.number("mass", raw["mass"], lo=0.0)
+    mass = ctx.number("mass", raw["mass"], lo=0.0, hi=MAX_MASS_KG)
     friction = ctx.number("friction", raw["friction"], lo=0.0)
     softness = ctx.number("softness", raw.get("softness", 0.0), lo=0.0, lo_open=False, hi=1.0)
     com = ctx.vector("com", raw.get("com", [0, 0, 0]), 3)
@@ -319,7 +319,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     if shape in PRIMITIVE_SHAPES:
         if "size" not in raw:
             raise ctx.fail("size", f"is required for shape {shape}")
-        size = ctx.vector("size", raw["size"], SIZE_LENGTH[shape], positive=True)
+        size = ctx.vector("size", raw["size"], SIZE_LENGTH[shape], positive=True, hi=MAX_SIZE_M)
     for key, needs in (("mesh", "mesh"), ("scale", "mesh"), ("parts", "compound")):
         if key in raw and shape != needs:
             raise ctx.fail(key, f"only allowed with shape: {needs}, this object is {shape}")
@@ -349,9 +349,9 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
 def parse_object_set(text: str, source: str, base_dir: Path | None = None) -> ObjectSet:
     """Validate the YAML text of an object set."""
     try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ObjectSpecError(f"{source}: not valid YAML: {exc}") from exc
+        doc = load_unique_keys(text, source)
+    except RegraspError as exc:
+        raise ObjectSpecError(str(exc)) from exc
     if not isinstance(doc, dict) or not isinstance(doc.get("objects"), list):
         raise ObjectSpecError(f"{source}: must be a mapping with a list under 'objects:'")
     if not doc["objects"]:
@@ -385,4 +385,8 @@ def load_object_set(set_or_file: str | Path) -> ObjectSet:
                 f"unknown object set {key!r}: not a built-in set ({', '.join(BUILTIN_SETS)}) "
                 "and no such file"
             )
-    return parse_object_set(path.read_text(), source=str(path), base_dir=path.parent)
+    try:
+        text = read_utf8(path)
+    except RegraspError as exc:
+        raise ObjectSpecError(str(exc)) from exc
+    return parse_object_set(text, source=str(path), base_dir=path.parent)

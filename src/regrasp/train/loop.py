@@ -282,6 +282,8 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
                                end, rank, run.world)  # fmt: skip
     log_path = out / "log.csv"
     new_log = rank == 0 and (run.start == 0 or not log_path.exists())
+    if rank == 0 and not new_log:
+        _truncate_log(log_path, run.start)
     log = open(log_path, "w" if new_log else "a", newline="") if rank == 0 else None
     writer = csv.writer(log) if log else None
     if new_log:
@@ -326,6 +328,16 @@ def _cached(run: Run) -> tuple[torch.utils.data.Dataset, int]:
     left = cfg.cache_mib - (example_mib(data) if isinstance(data, CachedExamples) else 0)
     run.splits["val"] = maybe_cached(run.splits["val"], left, 0)[0]
     return data, workers
+
+
+def _truncate_log(path: Path, last_iteration: int) -> None:
+    """Keep the log's rows up to the checkpoint a run resumes from: a run stopped between
+    checkpoints logged iterations that the resumed run computes again."""
+    lines = path.read_text().splitlines(keepends=True)
+    kept = lines[:1] + [line for line in lines[1:]
+                        if line.split(",", 1)[0].isdigit()
+                        and int(line.split(",", 1)[0]) <= last_iteration]  # fmt: skip
+    fileio.write_text(path, "".join(kept))
 
 
 def _step(run: Run, batch: dict, it: int) -> float:

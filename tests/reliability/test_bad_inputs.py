@@ -50,6 +50,7 @@ class _Hostile:
         return (os.system, (f"touch {self.marker}",))
 
 
+@pytest.mark.filterwarnings("ignore:Detected pickle protocol")
 def test_hostile_and_truncated_weights_are_refused_without_running(tmp_path):
     hostile = _Hostile()
     hostile.marker = tmp_path / "ran"

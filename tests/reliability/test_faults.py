@@ -173,3 +173,27 @@ def test_a_closed_pipe_is_not_a_traceback(small_dataset, monkeypatch):
 
     monkeypatch.setattr(sys, "stdout", ClosedPipe())
     assert main(["dataset", "info", str(small_dataset)]) == EXIT_INPUT
+
+
+def test_out_under_a_file_or_without_permission_is_one_line(tmp_path, capsys, monkeypatch):
+    (tmp_path / "file").write_text("x")
+    args = ["evaluate", "--objects", str(TEST_OBJECTS), "--policy", "cylinder", "--no-progress"]
+    assert main([*args, "--out", str(tmp_path / "file" / "sub")]) == EXIT_ENVIRONMENT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "a path component is a file, not a folder" in err[0]
+    read_only = _tiny_tmpfs(tmp_path, "1m")
+    if read_only is not None:  # a read-only file system (root ignores permission bits)
+        try:
+            subprocess.run(["mount", "-o", "remount,ro", str(read_only)], check=True)
+            assert main([*args, "--out", str(read_only / "run")]) == EXIT_ENVIRONMENT
+            assert "read-only file system" in capsys.readouterr().err
+        finally:
+            subprocess.run(["umount", str(read_only)], check=False)
+
+    def denied(self, *a, **k):
+        raise PermissionError(errno.EACCES, "Permission denied", str(self))
+
+    monkeypatch.setattr(Path, "mkdir", denied)
+    assert main([*args, "--out", str(tmp_path / "denied")]) == EXIT_ENVIRONMENT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "permission denied" in err[0] and "denied" in err[0]

@@ -281,6 +281,15 @@ def _parse_material(ctx: _Field, raw: dict) -> str:
     return material
 
 
+def _parse_name(ctx: _Field, name: Any) -> str:
+    if not isinstance(name, str) or not _NAME_RE.match(name):
+        raise ctx.fail("name", f"must use only letters, digits, _ and -, got {name!r}")
+    if len(name) > OBJECT_NAME_MAX_CHARS:
+        raise ctx.fail("name", f"must be at most {OBJECT_NAME_MAX_CHARS} characters, got "
+                               f"{len(name)}")  # fmt: skip
+    return name
+
+
 def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> ObjectSpec:
     """Validate one entry of ``objects:``; ``base_dir`` resolves relative mesh paths."""
     label = f"#{index}"
@@ -295,12 +304,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     for key in ("name", "shape", "mass", "friction"):
         if key not in raw:
             raise ctx.fail(key, "is required")
-    name = raw["name"]
-    if not isinstance(name, str) or not _NAME_RE.match(name):
-        raise ctx.fail("name", f"must use only letters, digits, _ and -, got {name!r}")
-    if len(name) > OBJECT_NAME_MAX_CHARS:
-        raise ctx.fail("name", f"must be at most {OBJECT_NAME_MAX_CHARS} characters, got "
-                               f"{len(name)}")  # fmt: skip
+    name = _parse_name(ctx, raw["name"])
     shape = raw["shape"]
     if shape not in SHAPES:
         raise ctx.fail("shape", f"must be one of {' | '.join(SHAPES)}, got {shape!r}")

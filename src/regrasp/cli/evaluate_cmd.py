@@ -54,7 +54,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--no-progress", action="store_true")
     add_force(p)
-    p.set_defaults(run=run, kept="nothing of this evaluation was written")
+    p.set_defaults(run=run, kept="no results were written; run it again")
 
 
 def sim_config_from_file(path: str | None):

@@ -231,3 +231,17 @@ def test_renderers_shared_across_placements_render_as_new_ones():
     finally:
         shared.close_renderer()
         fresh.close_renderer()
+
+
+def test_an_observation_without_depth_is_the_same_observation_less_the_depth(world):
+    """The collection skips the front depth render it never stores; every other image is
+    unchanged (each image's noise has its own stream)."""
+    from regrasp import fields as F
+
+    world.reset("cup", (0.0, 0.0, 0.0))
+    world.close(10.0)
+    full, lean = world.observe(), world.observe(depth=False)
+    assert F.DEPTH in full and F.DEPTH not in lean
+    assert set(full) - {F.DEPTH} == set(lean)
+    for key, value in lean.items():
+        np.testing.assert_array_equal(value, full[key], err_msg=key)

@@ -142,7 +142,7 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     cyl = approach_first_grasp(world, rng)
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
-    obs = world.observe()
+    obs = world.observe(depth=policy is not None)  # the dataset stores no depth image
     s_grasp = _state(obs, force0)
     motion, force1 = sample_action(rng, world.config, world.commanded_pose())
     if policy is not None and rng.random() >= cfg.on_policy.exploration:
@@ -150,8 +150,8 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
         motion, force1 = chosen.motion, chosen.force_n
     seen: dict[str, dict] = {}  # the states on release and after the new close
     done = regrasp(world, motion, force1, lift=True,
-                   on_release=lambda: seen.update(release=_state(world.observe(), force0)),
-                   on_grasp=lambda: seen.update(hold=world.observe()))  # fmt: skip
+                   on_release=lambda: seen.update(release=_state(world.observe(False), force0)),
+                   on_grasp=lambda: seen.update(hold=world.observe(False)))  # fmt: skip
     motion, force1, success = done.motion, done.force_n, bool(done.success)
     s_hold = _state(seen["hold"], force1)
     label_tactile = all(tactile_contact(world.tactile_image(s), world.tactile_background(s))

@@ -163,10 +163,15 @@ class Sensing:
         pos, mat = self.front_camera_pose()
         return object_points(self.front_depth(show_gripper=False), self.depth_intrinsics, pos, mat)
 
-    def observe(self) -> dict[str, np.ndarray]:
-        """The observation (keys: ``regrasp.fields.OBSERVATION_KEYS``), all arrays fresh copies."""
+    def observe(self, depth: bool = True) -> dict[str, np.ndarray]:
+        """The observation (keys: ``regrasp.fields.OBSERVATION_KEYS``), all arrays fresh copies.
+        ``depth=False`` leaves out the front depth image (a render with its noise model, 17 ms
+        here) for callers that do not read it, such as the collection, which stores no depth;
+        each image's noise is seeded by its own stream, so the others are unchanged."""
         grip = self.grip()
-        obs = {F.RGB: self.front_rgb(), F.DEPTH: self.front_depth()}
+        obs = {F.RGB: self.front_rgb()}
+        if depth:
+            obs[F.DEPTH] = self.front_depth()
         obs.update({F.TACTILE[s]: self.tactile_image(s, grip) for s in SIDES})
         obs.update({F.TACTILE_BACKGROUND[s]: self.tactile_background(s) for s in SIDES})
         obs[F.POSE] = self.pose()

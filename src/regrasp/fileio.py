@@ -64,9 +64,11 @@ def save_figure(fig, path: Path, dpi: int = 110) -> None:
 KIND_FILE = ".regrasp-kind"
 FOLDER_KINDS = ("collection", "training", "crossval", "evaluation", "oracle", "min_force",
                 "analysis", "demo", "sim_demo")  # fmt: skip
-# Folders written before the markers existed, recognised by the file only their kind writes.
+# Folders written before the markers existed, recognised by the file only their kind writes
+# (a demo's: its collection, pipeline.layout).
 _LEGACY_SIGNS = {"collection": "collection.json", "training": "checkpoint.pt",
-                 "crossval": "crossval.json", "oracle": "oracle_config.json"}  # fmt: skip
+                 "crossval": "crossval.json", "oracle": "oracle_config.json",
+                 "demo": "data/collection.json"}  # fmt: skip
 
 
 def claim_folder(folder: Path, kind: str, force: bool = False) -> Path:

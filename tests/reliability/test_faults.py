@@ -197,3 +197,13 @@ def test_out_under_a_file_or_without_permission_is_one_line(tmp_path, capsys, mo
     assert main([*args, "--out", str(tmp_path / "denied")]) == EXIT_ENVIRONMENT
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "permission denied" in err[0] and "denied" in err[0]
+
+
+def test_a_demo_folder_from_before_the_markers_is_resumed(tmp_path):
+    old = tmp_path / "demo"
+    (old / "data").mkdir(parents=True)
+    (old / "data" / "collection.json").write_text("{}")
+    fileio.claim_folder(old, "demo")
+    assert (old / fileio.KIND_FILE).read_text() == "demo\n"
+    with pytest.raises(RegraspError, match="holds a demo run"):
+        fileio.claim_folder(old, "evaluation")

@@ -92,7 +92,25 @@ def claim_folder(folder: Path, kind: str, force: bool = False) -> Path:
                 else f"holds a {found} run, not a {kind} one")  # fmt: skip
         raise RegraspError(f"{folder} {what}: choose another folder (or --force to write "
                            "into it anyway)")  # fmt: skip
+    if not folder.exists():
+        _CLAIMED_NEW.append(folder)
     folder.mkdir(parents=True, exist_ok=True)
     if not marker.is_file() or found != kind:
         write_text(marker, kind + "\n")
     return folder
+
+
+_CLAIMED_NEW: list[Path] = []  # folders claim_folder created in this process
+
+
+def drop_unused_claims() -> list[Path]:
+    """Remove the folders ``claim_folder`` created in this process that hold nothing but
+    their marker (a command that failed on its input before writing); returns them."""
+    dropped = []
+    while _CLAIMED_NEW:
+        folder = _CLAIMED_NEW.pop()
+        if folder.is_dir() and [p.name for p in folder.iterdir()] == [KIND_FILE]:
+            (folder / KIND_FILE).unlink()
+            folder.rmdir()
+            dropped.append(folder)
+    return dropped

@@ -80,3 +80,10 @@ def test_late_arguments_are_checked_before_any_work(tmp_path, capsys):
         assert main(command) == EXIT_INPUT, command
         assert says in capsys.readouterr().err
         assert not out.exists()
+
+
+def test_a_command_failing_on_its_input_leaves_no_folder_behind(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["train", str(tmp_path / "no_data"), "--out", str(out)]) == EXIT_INPUT
+    assert "no such dataset folder" in capsys.readouterr().err
+    assert not out.exists()  # claimed, then dropped: nothing was written into it

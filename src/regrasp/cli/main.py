@@ -8,6 +8,7 @@ import os
 import sys
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
+from regrasp import fileio
 from regrasp.cli import (
     analyze_cmd,
     collect_cmd,
@@ -91,6 +92,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     kept = getattr(args, "kept", "")
     name = f"regrasp {args.command}"
+    try:
+        return _run(args, parser, name, kept)
+    finally:
+        fileio.drop_unused_claims()  # an --out made for a command that failed before writing
+
+
+def _run(args, parser, name: str, kept: str) -> int:
+    """``args.run`` with the expected failures turned into one line and an exit status."""
     try:
         return int(args.run(args) or 0)
     except ConfigError as exc:

@@ -1,10 +1,12 @@
-"""What several subcommands share: the output folder's claim (``fileio.claim_folder``)."""
+"""What several subcommands share: the output folder's claim (``fileio.claim_folder``), the
+training options of `train` and `crossval`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from regrasp import fileio
+from regrasp.model.config import PRECISIONS
 
 
 def add_force(parser) -> None:
@@ -16,3 +18,15 @@ def add_force(parser) -> None:
 def claim(args, kind: str) -> Path:
     """``args.out`` made or checked as a ``kind`` folder (``--force`` overrides)."""
     return fileio.claim_folder(args.out, kind, args.force)
+
+
+def add_training_options(parser) -> None:
+    """--workers, --precision and --threads (``train.config.train_config``'s overrides)."""
+    parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
+    parser.add_argument("--precision", default="auto", choices=PRECISIONS,
+                        help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 "
+                             "where the device computes it natively")  # fmt: skip
+    parser.add_argument("--threads", type=int, default=None,
+                        help="PyTorch threads (default: the cores no other process keeps "
+                             "busy at the start; kept for the run, as the weights depend on "
+                             "it)")  # fmt: skip

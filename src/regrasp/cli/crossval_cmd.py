@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from regrasp.cli.common import add_force, claim
+from regrasp.cli.common import add_force, add_training_options, claim
 from regrasp.errors import ConfigError
-from regrasp.model.config import PRECISIONS, PRESETS, VARIANTS
+from regrasp.model.config import PRESETS, VARIANTS
 
 
 def add_parser(sub) -> None:
@@ -24,13 +24,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--iterations", type=int, default=None, help="per run; default: preset's")
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--workers", type=int, default=None, help="DataLoader workers")
-    p.add_argument("--precision", default="auto", choices=PRECISIONS,
-                   help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 where "
-                        "the device computes it natively")  # fmt: skip
-    p.add_argument("--threads", type=int, default=None,
-                   help="PyTorch threads (default: the cores no other process keeps busy at "
-                        "the start; kept for the run, as the weights depend on it)")  # fmt: skip
+    add_training_options(p)
     p.add_argument("--no-progress", action="store_true")
     add_force(p)
     p.set_defaults(

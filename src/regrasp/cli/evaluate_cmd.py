@@ -80,16 +80,13 @@ def sim_config_from_file(path: str | None):
 
 def run(args) -> int:
     from regrasp import fileio
-    from regrasp.evaluate.run import evaluate
+    from regrasp.evaluate.run import check_evaluate, evaluate
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)
     policy = policy_from_args(args)
     sim = sim_config_from_file(args.sim_config)
-    if args.trials < 1:
-        raise ConfigError("trials", f"must be at least 1, got {args.trials}")
-    if args.max_regrasps < 0:
-        raise ConfigError("max_regrasps", f"must be at least 0, got {args.max_regrasps}")
+    check_evaluate(args.trials, args.max_regrasps)
     claim(args, "evaluation")
     result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
                       args.max_regrasps, progress=not args.no_progress, sim=sim)  # fmt: skip

@@ -33,13 +33,20 @@ def world_for(objects: ObjectSet, policy, sim: SimConfig | None = None) -> World
     return World(objects, sim or getattr(policy, "sim", None) or SimConfig())
 
 
+def check_evaluate(trials: int, max_regrasps: int) -> None:
+    """``evaluate``'s counts checked, before anything is run or written (ConfigError)."""
+    if trials < 1:
+        raise ConfigError("trials", f"must be at least 1, got {trials}")
+    if max_regrasps < 0:
+        raise ConfigError("max_regrasps", f"must be at least 0, got {max_regrasps}")
+
+
 def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, seed: int,
              max_regrasps: int, progress: bool = True,
              sim: SimConfig | None = None) -> dict:  # fmt: skip
     from tqdm import tqdm
 
-    if trials < 1:
-        raise ConfigError("trials", f"must be at least 1, got {trials}")
+    check_evaluate(trials, max_regrasps)
     world = world_for(objects, policy, sim)
     episodes = []
     total = trials * len(objects)

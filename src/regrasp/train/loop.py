@@ -334,9 +334,11 @@ def _truncate_log(path: Path, last_iteration: int) -> None:
     """Keep the log's rows up to the checkpoint a run resumes from: a run stopped between
     checkpoints logged iterations that the resumed run computes again."""
     lines = path.read_text().splitlines(keepends=True)
-    kept = lines[:1] + [line for line in lines[1:]
-                        if line.split(",", 1)[0].isdigit()
-                        and int(line.split(",", 1)[0]) <= last_iteration]  # fmt: skip
+    kept = lines[:1] + [
+        line
+        for line in lines[1:]
+        if (it := line.split(",", 1)[0]).isdigit() and int(it) <= last_iteration
+    ]
     fileio.write_text(path, "".join(kept))
 
 

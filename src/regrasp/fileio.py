@@ -63,7 +63,7 @@ def save_figure(fig, path: Path, dpi: int = 110) -> None:
 # writing into a non-empty folder it did not make, is refused unless forced.
 KIND_FILE = ".regrasp-kind"
 FOLDER_KINDS = ("collection", "training", "crossval", "evaluation", "oracle", "min_force",
-                "analysis", "demo", "sim_demo")  # fmt: skip
+                "analysis", "demo", "sim_demo", "transfer", "hardware")  # fmt: skip
 # Folders written before the markers existed, recognised by the file only their kind writes
 # (a demo's: its collection, pipeline.layout).
 _LEGACY_SIGNS = {"collection": "collection.json", "training": "checkpoint.pt",

@@ -20,7 +20,8 @@ def add_parser(sub) -> None:
         nargs="+",
         default=None,
         choices=list(VARIANTS),
-        help="default: vision tactile tactile_vision tactile_vision_no_action",
+        help="default: vision tactile tactile_vision tactile_vision_no_action; on imported "
+        "real grasps (no actions): vision_no_action tactile_no_action tactile_vision_no_action",
     )
     p.add_argument("--iterations", type=int, default=None, help="per run; default: preset's")
     p.add_argument("--seed", type=int, default=None)
@@ -34,13 +35,13 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from regrasp.train.config import train_config
-    from regrasp.train.crossval import DEFAULT_VARIANTS, crossval
+    from regrasp.train.crossval import crossval
 
     if args.folds < 2:
         raise ConfigError("folds", f"must be at least 2, got {args.folds}")
     cfg = train_config(args.preset, args.iterations, args.seed, args.workers,
                        precision=args.precision, threads=args.threads)  # fmt: skip
-    variants = tuple(args.variants) if args.variants else DEFAULT_VARIANTS
+    variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")
     crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
              progress=not args.no_progress)  # fmt: skip

@@ -9,7 +9,6 @@ system for ``--backend ray``).
 from __future__ import annotations
 
 import json
-import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
@@ -20,16 +19,7 @@ from regrasp import fields as F
 from regrasp import fileio
 from regrasp.collect.protocol import CollectConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
-from regrasp.data.shards import (
-    BROKEN_SUFFIX,
-    COLLECTION_FILE,
-    DatasetError,
-    list_shards,
-    read_index,
-    shard_name,
-    verify_shard,
-    write_shard,
-)
+from regrasp.data.shards import prepare_dataset_folder, shard_name, write_shard
 from regrasp.errors import ConfigError
 from regrasp.parallel import map_unordered
 from regrasp.sim.objects import ObjectSet
@@ -64,43 +54,12 @@ def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
 
 
 def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int]:
-    """Create or check the output folder; delete unfinished shards; quarantine broken ones
-    (every chunk is read: ``verify_shard``); return finished trial ids.
-
-    A folder collected with another configuration (seed, objects, ranges) is refused rather
-    than mixed."""
-    out.mkdir(parents=True, exist_ok=True)
+    """Create or check the output folder (``data.shards.prepare_dataset_folder``); return
+    finished trial ids. A folder collected with another configuration (seed, objects,
+    ranges) is refused rather than mixed."""
     meta = _collection_meta(cfg, objects)
-    path = out / COLLECTION_FILE
-    if path.exists():
-        try:
-            old = json.loads(path.read_text())
-        except json.JSONDecodeError as exc:
-            raise DatasetError(f"{path}: not valid JSON ({exc})") from exc
-        for key in ("schema_version", "collect_config", "objects_sha256"):
-            if old.get(key) != meta[key]:
-                raise DatasetError(
-                    f"{out} was collected with a different {key.replace('_', ' ')}; "
-                    "resume with the same settings, or collect into a new folder"
-                )
-    else:
-        fileio.write_text(path, json.dumps(meta, indent=2))
-    for stale in out.glob("shard-*.h5.tmp"):
-        stale.unlink()
-    done: set[int] = set()
-    for shard in list_shards(out):
-        problem = verify_shard(shard)
-        if problem is not None:  # kept for inspection, out of the dataset; its trials redone
-            shard.rename(shard.with_name(shard.name + BROKEN_SUFFIX))
-            print(f"quarantined {problem}; renamed to {shard.name + BROKEN_SUFFIX}, its trials "
-                  "are collected again", file=sys.stderr)  # fmt: skip
-            continue
-        ids = read_index(shard)[F.TRIAL_ID]
-        dup = done.intersection(ids.tolist())
-        if dup:
-            raise DatasetError(f"{shard}: trial ids {sorted(dup)[:5]} are also in another shard")
-        done.update(int(i) for i in ids)
-    return done
+    return prepare_dataset_folder(out, meta, ("schema_version", "collect_config",
+                                              "objects_sha256"))  # fmt: skip
 
 
 def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[int]]:

@@ -15,7 +15,7 @@ import numpy as np
 import torch
 
 from regrasp import fields as F
-from regrasp.data.schema import IMAGE_FIELDS, KINDS
+from regrasp.data.schema import IMAGE_FIELDS, KINDS, NO_ACTION_KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
 from regrasp.errors import ConfigError
 
@@ -64,7 +64,7 @@ class GraspDataset(torch.utils.data.Dataset):
             shard_root += [k] * len(found)
         self._shard_root = shard_root
         wanted = None if objects is None else set(objects)
-        rows, names, labels = [], [], []
+        rows, names, labels, kinds = [], [], [], []
         for s, shard in enumerate(self.shards):
             idx = read_index(shard)
             keep = np.isin(idx[F.KIND], self.kinds)
@@ -74,9 +74,11 @@ class GraspDataset(torch.utils.data.Dataset):
                 rows.append((s, int(r)))
             names.extend(idx[F.OBJECT_NAME][keep].tolist())
             labels.extend(idx[label][keep].tolist())
+            kinds.extend(idx[F.KIND][keep].tolist())
         self._rows = rows
         self.object_names = np.array(names)
         self.labels = np.array(labels, dtype=np.uint8)
+        self.row_kinds = np.array(kinds, dtype=str)  # each row's kind (schema.KINDS)
         self._files: dict[int, Any] = {}
         self._pid = os.getpid()
 
@@ -113,6 +115,11 @@ class GraspDataset(torch.utils.data.Dataset):
         item[F.TRIAL_ID] = int(f[F.TRIAL_ID][r])
         return item
 
+    def has_actions(self) -> bool:
+        """False when some row is of a kind without an action or a pose (an imported real
+        grasp, ``schema.NO_ACTION_KINDS``): only no-action models can learn from it."""
+        return not np.isin(self.row_kinds, NO_ACTION_KINDS).any()
+
     def trial_keys(self) -> np.ndarray:
         """A trial identifier unique across the folders: folder index * 2**32 + trial id."""
         ids = self.vectors(F.TRIAL_ID).astype(np.int64)
@@ -134,6 +141,7 @@ class GraspDataset(torch.utils.data.Dataset):
         view._rows = [self._rows[i] for i in rows]
         view.object_names = self.object_names[rows]
         view.labels = self.labels[rows]
+        view.row_kinds = self.row_kinds[rows]
         view._files, view._pid = {}, os.getpid()
         return view
 

@@ -10,9 +10,18 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.fields import IMAGE_FIELDS
 
-SCHEMA_VERSION = 2  # 2: the gel field; GelSight frames carry sensor noise
-KINDS = ("grasp", "hold", "release")
-__all__ = ["ALL_FIELDS", "IMAGE_FIELDS", "KINDS", "SCHEMA_VERSION", "STRING_FIELDS",
+# 2: the gel field; GelSight frames carry sensor noise. 3: the kind "evaluate" (a recorded
+# real grasp judged as it is: no action, its pose and forces unknown, stored as NaN).
+SCHEMA_VERSION = 3
+READABLE_SCHEMA_VERSIONS = (2, 3)  # a version-2 shard is a version-3 shard without "evaluate"
+# grasp, hold, release: the three examples of a collection trial (docs/dataset.md);
+# evaluate: the one example of an imported real grasp (regrasp.collect.fos).
+KINDS = ("grasp", "hold", "release", "evaluate")
+TRIAL_KINDS = ("grasp", "evaluate")  # the example that carries its trial's outcome, one each
+NO_ACTION_KINDS = ("evaluate",)  # examples without an action or a pose: no-action models only
+UNKNOWN = -1  # seed and gel of an example recorded on a real robot
+__all__ = ["ALL_FIELDS", "IMAGE_FIELDS", "KINDS", "NO_ACTION_KINDS", "READABLE_SCHEMA_VERSIONS",
+           "SCHEMA_VERSION", "STRING_FIELDS", "TRIAL_KINDS", "UNKNOWN",
            "VECTOR_FIELDS"]  # fmt: skip
 # name -> (dtype, per-example shape); images are uint8 H x W x 3 of the sensors' config.
 VECTOR_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {

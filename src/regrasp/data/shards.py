@@ -12,6 +12,7 @@ import hashlib
 import io
 import json
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -20,9 +21,11 @@ import numpy as np
 
 import regrasp
 from regrasp import fields as F
+from regrasp import fileio
 from regrasp.data.schema import (
     ALL_FIELDS,
     IMAGE_FIELDS,
+    READABLE_SCHEMA_VERSIONS,
     SCHEMA_VERSION,
     STRING_FIELDS,
     VECTOR_FIELDS,
@@ -109,10 +112,9 @@ def open_shard(path: Path) -> h5py.File:
         raise DatasetError(f"{path}: not a readable HDF5 shard ({exc})") from exc
     try:
         version = int(f.attrs.get("schema_version", -1))
-        if version != SCHEMA_VERSION:
-            raise DatasetError(
-                f"{path}: schema version {version}, this regrasp reads version {SCHEMA_VERSION}"
-            )
+        if version not in READABLE_SCHEMA_VERSIONS:
+            raise DatasetError(f"{path}: schema version {version}, this regrasp reads versions "
+                               f"{', '.join(map(str, READABLE_SCHEMA_VERSIONS))}")  # fmt: skip
         missing = [name for name in ALL_FIELDS if name not in f]
         if missing:
             raise DatasetError(f"{path}: missing datasets {missing}")
@@ -196,3 +198,41 @@ def dataset_fingerprint(roots: list[Path]) -> str:
         for shard in list_shards(Path(r)):
             h.update(f"{shard.name}:{shard.stat().st_size}".encode())
     return h.hexdigest()
+
+
+def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...]) -> set[int]:
+    """Create or check a dataset folder written shard by shard (a collection, an import);
+    return the trial ids its finished shards hold. ``meta`` is written as COLLECTION_FILE, or
+    checked against the one there on ``keys`` (another configuration is refused rather than
+    mixed); leftover ``.tmp`` files are deleted; every chunk of every finished shard is read
+    and a broken one quarantined (``*.broken``), so its trials are made again."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / COLLECTION_FILE
+    if path.exists():
+        try:
+            old = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise DatasetError(f"{path}: not valid JSON ({exc})") from exc
+        for key in keys:
+            if old.get(key) != meta[key]:
+                raise DatasetError(f"{out} was made with a different {key.replace('_', ' ')}; "
+                                   "resume with the same settings, or use a new folder")  # fmt: skip
+    else:
+        fileio.write_text(path, json.dumps(meta, indent=2))
+    for stale in out.glob("shard-*.h5.tmp"):
+        stale.unlink()
+    done: set[int] = set()
+    for shard in list_shards(out):
+        problem = verify_shard(shard)
+        if problem is not None:  # kept for inspection, out of the dataset; its trials redone
+            shard.rename(shard.with_name(shard.name + BROKEN_SUFFIX))
+            print(f"quarantined {problem}; renamed to {shard.name + BROKEN_SUFFIX}, its trials "
+                  "are made again", file=sys.stderr)  # fmt: skip
+            continue
+        ids = read_index(shard)[F.TRIAL_ID]
+        dup = done.intersection(ids.tolist())
+        if dup:
+            raise DatasetError(f"{shard}: trial ids {sorted(dup)[:5]} are also in another shard")
+        done.update(int(i) for i in ids)
+    return done

@@ -12,12 +12,14 @@ from PIL import Image, ImageDraw
 
 from regrasp import fields as F
 from regrasp import fileio
-from regrasp.data.schema import KINDS
+from regrasp.data.schema import KINDS, NO_ACTION_KINDS, TRIAL_KINDS
 from regrasp.data.shards import (
     BROKEN_SUFFIX,
+    COLLECTION_FILE,
     DatasetError,
     list_shards,
     open_shard,
+    read_collection,
     read_index,
     verify_shard,
 )
@@ -61,7 +63,7 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
         n += len(idx[F.KIND])
         kinds.update(idx[F.KIND].tolist())
         agree_examples += int((idx[F.LABEL_SIM] == idx[F.LABEL_TACTILE]).sum())
-        grasp = idx[F.KIND] == "grasp"
+        grasp = np.isin(idx[F.KIND], TRIAL_KINDS)  # one example per trial: its outcome
         for t, name, y, yt in zip(idx[F.TRIAL_ID][grasp], idx[F.OBJECT_NAME][grasp],
                                   idx[F.LABEL_SIM][grasp], idx[F.LABEL_TACTILE][grasp],
                                   strict=True):  # fmt: skip
@@ -71,8 +73,10 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
     successes = sum(y for _, y, _ in trials.values())
     agree = sum(y == yt for _, y, yt in trials.values())
     total_bytes = sum(p.stat().st_size for p in shards)
+    meta = read_collection(root) if (root / COLLECTION_FILE).is_file() else {}
     return {
         "root": str(root),
+        "source": meta.get("source", "simulation"),
         "examples": n,
         "trials": len(trials),
         "examples_per_trial": n / max(1, len(trials)),
@@ -92,13 +96,15 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
 
 
 def format_summary(s: dict[str, Any]) -> str:
+    judge = "the simulator" if s.get("source", "simulation") == "simulation" else (
+        f"the {s['source']} dataset's labels")  # fmt: skip
     lines = [
         f"{s['root']}: {s['examples']} examples from {s['trials']} trials "
         f"({s['examples_per_trial']:.2f} per trial; the paper: 18,070 from 6,450 = 2.80), "
         f"{s['shards']} shards, {s['bytes'] / 2**20:.1f} MiB ({s['bytes_per_example'] / 1024:.0f}"
         " KiB/example)",
         f"success rate {s['success_rate']:.1%} of trials (the paper's chance level: 62.8%); "
-        f"tactile label agrees with the simulator on {s['label_agreement']:.1%} of trials",
+        f"tactile label agrees with {judge} on {s['label_agreement']:.1%} of trials",
         "per kind: " + ", ".join(f"{k} {v}" for k, v in s["per_kind"].items()),
         f"trials per object ({len(s['objects'])} objects):",
     ]
@@ -167,10 +173,15 @@ def _tile(ex: dict[str, Any]) -> Image.Image:
     a = ex[F.ACTION]
     ok = bool(ex[F.LABEL_SIM])
     draw = ImageDraw.Draw(tile)
-    draw.text((4, size + 5), f"{ex[F.OBJECT_NAME].decode()}  [{ex[F.KIND].decode()}]  "
-              f"{ex[F.FORCE_BEFORE]:.1f} -> {ex[F.FORCE_AFTER]:.1f} N", fill=(0, 0, 0))  # fmt: skip
-    draw.text((4, size + 19), f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
-              f"turn {math.degrees(a[3]):+.0f} deg", fill=(0, 0, 0))  # fmt: skip
+    kind = ex[F.KIND].decode()
+    if kind in NO_ACTION_KINDS:
+        forces, motion = "", "recorded grasp, as it was: no action"
+    else:
+        forces = f"  {ex[F.FORCE_BEFORE]:.1f} -> {ex[F.FORCE_AFTER]:.1f} N"
+        motion = (f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
+                  f"turn {math.degrees(a[3]):+.0f} deg")  # fmt: skip
+    draw.text((4, size + 5), f"{ex[F.OBJECT_NAME].decode()}  [{kind}]{forces}", fill=(0, 0, 0))
+    draw.text((4, size + 19), motion, fill=(0, 0, 0))
     draw.text((4, size + 32), "HELD" if ok else "DROPPED",
               fill=(0, 128, 0) if ok else (200, 0, 0))  # fmt: skip
     return tile

@@ -17,7 +17,7 @@ from typing import Any
 import torch
 
 from regrasp import fileio
-from regrasp.data.schema import SCHEMA_VERSION
+from regrasp.data.schema import READABLE_SCHEMA_VERSIONS, SCHEMA_VERSION
 from regrasp.errors import RegraspError, first_line
 from regrasp.model.config import ModelConfig
 from regrasp.model.network import VisuoTactileNet
@@ -95,9 +95,9 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
     if ckpt["checkpoint_version"] != CHECKPOINT_VERSION:
         raise CheckpointError(f"{path}: checkpoint version {ckpt['checkpoint_version']}, "
                               f"this regrasp reads {CHECKPOINT_VERSION}")  # fmt: skip
-    if ckpt["schema_version"] != SCHEMA_VERSION:
+    if ckpt["schema_version"] not in READABLE_SCHEMA_VERSIONS:
         raise CheckpointError(f"{path}: trained on dataset schema {ckpt['schema_version']}, "
-                              f"this regrasp uses {SCHEMA_VERSION}")  # fmt: skip
+                              f"this regrasp reads {READABLE_SCHEMA_VERSIONS}")  # fmt: skip
     if variant is not None and ckpt["variant"] != variant:
         raise CheckpointError(f"{path}: a '{ckpt['variant']}' model, not '{variant}'")
     ckpt["model_config"] = json.loads(ckpt["model_config"])

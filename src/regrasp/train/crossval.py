@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from regrasp import fileio
-from regrasp.data.dataset import dataset_roots
+from regrasp.data.dataset import GraspDataset, dataset_roots
+from regrasp.model.config import NO_ACTION_VARIANTS
 from regrasp.train.config import TrainConfig
 from regrasp.train.loop import train
 
@@ -38,6 +39,8 @@ LABELS = {
     "tactile_vision": "Tactile + Vision (+ action)",
     "tactile_vision_no_action": "Tactile + Vision (no action)",
     "no_pose": "Tactile + Vision (+ action, no pose)",
+    "vision_no_action": "Vision (no action)",
+    "tactile_no_action": "Tactile (no action)",
 }
 
 
@@ -49,11 +52,16 @@ def _mean_se(values: list[float]) -> tuple[float, float]:
 
 def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
              cfg: TrainConfig, folds: int = 3,
-             variants: tuple[str, ...] = DEFAULT_VARIANTS,
+             variants: tuple[str, ...] | None = None,
              progress: bool = True) -> dict[str, Any]:  # fmt: skip
     """Train variants x folds under ``out/VARIANT/foldI``; write table1.md/.csv, crossval.json.
-    Runs already finished (their metrics.json exists) are read back, not retrained."""
+    Runs already finished (their metrics.json exists) are read back, not retrained. Without
+    ``variants``: Table 1's, or on grasps without actions (imported real ones) the no-action
+    variants, whose table has no paper column (the 2018 paper's rows predict future grasps)."""
     data = dataset_roots(data)
+    real = not GraspDataset(data, cfg.kinds, label=cfg.label).has_actions()
+    variants = variants or (NO_ACTION_VARIANTS if real else DEFAULT_VARIANTS)
+    paper = {} if real else PAPER_TABLE1
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs: dict[str, list[dict]] = {}
@@ -93,18 +101,18 @@ def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
             for r in rows
         ],  # fmt: skip
         "runs": runs,
-        "paper": PAPER_TABLE1,
+        "paper": paper,
     }
     fileio.write_text(out / "crossval.json", json.dumps(result, indent=2, default=float))
     fileio.write_text(out / "table1.md", table_markdown(rows, result))
-    fileio.write_text(out / "table1.csv", table_csv(rows))
+    fileio.write_text(out / "table1.csv", table_csv(rows, paper))
     return result
 
 
-def _paper(model: str) -> str:
-    if model not in PAPER_TABLE1:
+def _paper(model: str, paper: dict) -> str:
+    if model not in paper:
         return "-"
-    m, se = PAPER_TABLE1[model]
+    m, se = paper[model]
     return f"{m:.2f}% ± {se:.2f}%"
 
 
@@ -123,16 +131,16 @@ def table_markdown(rows: list[tuple], result: dict) -> str:
         auc_s = "-" if math.isnan(auc) else f"{auc:.3f}"
         ece_s = "-" if math.isnan(ece) else f"{ece:.3f}"
         lines.append(f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {auc_s} | "
-                     f"{ece_s} | {_paper(model)} |")  # fmt: skip
+                     f"{ece_s} | {_paper(model, result['paper'])} |")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
-def table_csv(rows: list[tuple]) -> str:
+def table_csv(rows: list[tuple], paper: dict) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(["model", "accuracy_mean_pct", "accuracy_se_pct", "auc", "ece_after",
                 "paper_accuracy_mean_pct", "paper_accuracy_se_pct"])  # fmt: skip
     for model, mean, se, auc, ece in rows:
-        paper = PAPER_TABLE1.get(model, (float("nan"), float("nan")))
-        w.writerow([model, f"{mean:.4f}", f"{se:.4f}", f"{auc:.4f}", f"{ece:.4f}", *paper])
+        ref = paper.get(model, (float("nan"), float("nan")))
+        w.writerow([model, f"{mean:.4f}", f"{se:.4f}", f"{auc:.4f}", f"{ece:.4f}", *ref])
     return buf.getvalue()

@@ -39,7 +39,7 @@ from regrasp.model.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from regrasp.model.config import model_config, resolve_precision
+from regrasp.model.config import NO_ACTION_VARIANTS, model_config, resolve_precision
 from regrasp.model.network import VisuoTactileNet, load_pretrained
 from regrasp.train.batching import (
     CachedExamples,
@@ -89,12 +89,14 @@ class Run:
 
 
 def fit_normalization(model: VisuoTactileNet, train: GraspDataset, seed: int) -> None:
-    """Action statistics from all training rows, tactile difference scale from a sample."""
-    vec = action_vector(train.vectors(F.ACTION), train.vectors(F.POSE),
-                        train.vectors(F.ACTION_GRIPPER_FRAME))  # fmt: skip
-    x = model.action_columns(torch.from_numpy(vec))
-    model.action_mean.copy_(x.mean(0))
-    model.action_std.copy_(x.std(0).clamp_min(1e-6))
+    """Action statistics from all training rows (a model with an action), tactile difference
+    scale from a sample."""
+    if model.cfg.use_action:
+        vec = action_vector(train.vectors(F.ACTION), train.vectors(F.POSE),
+                            train.vectors(F.ACTION_GRIPPER_FRAME))  # fmt: skip
+        x = model.action_columns(torch.from_numpy(vec))
+        model.action_mean.copy_(x.mean(0))
+        model.action_std.copy_(x.std(0).clamp_min(1e-6))
     rng = np.random.default_rng(seed)
     rows = rng.choice(len(train), size=min(64, len(train)), replace=False)
     diffs = []
@@ -138,11 +140,12 @@ def _weights_in_sync(model: torch.nn.Module, world: int) -> bool:
 def data_sim_config(roots: list[Path]) -> dict | None:
     """The simulation config the data was collected with (``SimConfig.to_dict``); None when a
     folder has no collection metadata. Folders collected in different worlds are refused."""
-    configs = [read_collection(r)["collect_config"]["sim"] if (r / COLLECTION_FILE).is_file()
-               else None for r in roots]  # fmt: skip
+    configs = [read_collection(r).get("collect_config", {}).get("sim")
+               if (r / COLLECTION_FILE).is_file() else None for r in roots]  # fmt: skip
     if any(c != configs[0] for c in configs):
         raise RegraspError(f"{', '.join(map(str, roots))}: collected with different "
-                           "simulation configs; train on one world's data")  # fmt: skip
+                           "simulation configs (or simulated and real grasps); train on one "
+                           "world's data")  # fmt: skip
     return configs[0]
 
 
@@ -228,6 +231,10 @@ def train(data: str | Path | list[str | Path], out: str | Path, variant: str, pr
     if cfg.threads < 0:
         raise ConfigError("threads", f"must be at least 1 (0: automatic), got {cfg.threads}")
     everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
+    if model_config(preset, variant).use_action and not everything.has_actions():
+        raise ConfigError("variant", f"{variant} conditions on an action and a pose, which "
+                          f"the grasps in {', '.join(map(str, roots))} lack (imported real "
+                          f"grasps); train a no-action variant: {', '.join(NO_ACTION_VARIANTS)}")
     masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
     if (out / CHECKPOINT_FILE).exists() and not resume:
         raise ConfigError("resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train "

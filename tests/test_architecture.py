@@ -12,8 +12,8 @@ SRC = Path(__file__).parents[1] / "src" / "regrasp"
 # The pipeline, in order: a stage may import itself and the stages before it. ``data`` (the
 # dataset's format: schema, shard writer and reader, splits) sits below ``collect``, which
 # writes that format.
-STAGES = ("sim", "data", "collect", "model", "train", "plan", "policy", "evaluate", "pipeline",
-          "cli")  # fmt: skip
+STAGES = ("sim", "hw", "data", "collect", "model", "train", "plan", "policy", "evaluate",
+          "pipeline", "cli")  # fmt: skip
 # Declarative tables may run longer than a function should.
 DECLARATIVE = {("sim/scene.py", "build_mjcf")}  # the MJCF template
 MAX_FILE_LINES, MAX_FUNCTION_LINES = 400, 60
@@ -65,7 +65,8 @@ def test_imports_flow_down_the_pipeline():
 def test_the_check_sees_an_import_against_the_flow():
     tree = ast.parse("def f():\n    from regrasp.policy.build import build_policy\n")
     assert [_stage(m) for m in _imports(tree)] == [STAGES.index("policy")]
-    assert _stage("regrasp.fields") is None and _stage("regrasp.collect.protocol") == 2
+    assert _stage("regrasp.fields") is None
+    assert _stage("regrasp.collect.protocol") == STAGES.index("collect")
 
 
 def test_files_and_functions_are_small():

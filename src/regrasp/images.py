@@ -50,4 +50,4 @@ def fit_image(image: np.ndarray, height_px: int, width_px: int) -> np.ndarray:
     resized = Image.fromarray(np.ascontiguousarray(image)).resize(
         (width_px, height_px), Image.Resampling.BILINEAR
     )
-    return np.asarray(resized, dtype=np.uint8)
+    return np.array(resized, dtype=np.uint8)  # writable, as torch wants it

@@ -8,8 +8,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from fos_layout import GELSIGHT_HW, KINECT_HW, write_fos_file, write_fos_folder
 
+from fos_layout import GELSIGHT_HW, KINECT_HW, write_fos_file, write_fos_folder
 from regrasp import fields as F
 from regrasp.cli.main import main
 from regrasp.collect.fos import import_fos, scan_sources

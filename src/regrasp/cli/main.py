@@ -24,6 +24,7 @@ from regrasp.cli import (
     plan_bench_cmd,
     record_cmd,
     report_cmd,
+    run_hw_cmd,
     sim_demo,
     train_cmd,
 )
@@ -45,6 +46,7 @@ COMMANDS = (
     min_force_cmd,
     record_cmd,
     analyze_cmd,
+    run_hw_cmd,
     demo_cmd,
 )
 

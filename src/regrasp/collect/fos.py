@@ -40,7 +40,7 @@ from regrasp.images import fit_image, rgb_uint8
 
 SOURCE = "feeling-of-success"
 SOURCE_SUFFIXES = (".h5", ".hdf5")
-OBJECT_NAME, IS_GRIPPING = "object_name", "is_gripping"
+OBJECT_NAME, IS_GRIPPING = F.OBJECT_NAME, "is_gripping"  # the record keys (ours is spelled alike)
 STAGES = ("before", "during", "after")
 RGB_KEY = "kinectA_rgb_{}"
 GELSIGHT_KEY = {"left": "gelsightA_{}", "right": "gelsightB_{}"}  # A on the left finger
@@ -90,8 +90,10 @@ def _record_names(f: h5py.File, path: Path) -> list[str]:
     if data is None:
         raise DatasetError(f"{path}: no /data (not a deepdish list of grasps)")
     if not isinstance(data, h5py.Group):
-        raise DatasetError(f"{path}: /data is stored pickled (deepdish pickles lists of 256 or "
-                           "more entries); pickles are not read: re-save it in smaller lists")
+        raise DatasetError(
+            f"{path}: /data is stored pickled (deepdish pickles lists of 256 or "
+            "more entries); pickles are not read: re-save it in smaller lists"
+        )
     names = list(data.keys())
     indexed = all(n[:1] == "i" and n[1:].isdigit() for n in names)
     return sorted(names, key=lambda n: int(n[1:])) if indexed else sorted(names)

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 from regrasp import fields as F
-from regrasp import fileio
 from regrasp.collect.protocol import CollectConfig, run_trial
 from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import prepare_dataset_folder, shard_name, write_shard

@@ -216,8 +216,9 @@ def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...
             raise DatasetError(f"{path}: not valid JSON ({exc})") from exc
         for key in keys:
             if old.get(key) != meta[key]:
-                raise DatasetError(f"{out} was made with a different {key.replace('_', ' ')}; "
-                                   "resume with the same settings, or use a new folder")  # fmt: skip
+                what = key.replace("_", " ")
+                raise DatasetError(f"{out} was made with a different {what}; resume with the "
+                                   "same settings, or use a new folder")  # fmt: skip
     else:
         fileio.write_text(path, json.dumps(meta, indent=2))
     for stale in out.glob("shard-*.h5.tmp"):

@@ -104,10 +104,18 @@ VARIANTS: dict[str, dict[str, bool]] = {
     "no_pose": {"use_vision": True, "use_tactile": True, "use_action": True, "use_pose": False},
     # The Feeling-of-Success models (Calandra et al. 2017): the current grasp, no action; the
     # real-data Table 1 (an imported folder has no actions: regrasp.collect.fos).
-    "vision_no_action": {"use_vision": True, "use_tactile": False, "use_action": False,
-                         "use_pose": True},  # fmt: skip
-    "tactile_no_action": {"use_vision": False, "use_tactile": True, "use_action": False,
-                          "use_pose": True},  # fmt: skip
+    "vision_no_action": {
+        "use_vision": True,
+        "use_tactile": False,
+        "use_action": False,
+        "use_pose": True,
+    },  # fmt: skip
+    "tactile_no_action": {
+        "use_vision": False,
+        "use_tactile": True,
+        "use_action": False,
+        "use_pose": True,
+    },  # fmt: skip
 }
 NO_ACTION_VARIANTS = tuple(v for v, flags in VARIANTS.items() if not flags["use_action"])
 

@@ -232,9 +232,12 @@ def train(data: str | Path | list[str | Path], out: str | Path, variant: str, pr
         raise ConfigError("threads", f"must be at least 1 (0: automatic), got {cfg.threads}")
     everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
     if model_config(preset, variant).use_action and not everything.has_actions():
-        raise ConfigError("variant", f"{variant} conditions on an action and a pose, which "
-                          f"the grasps in {', '.join(map(str, roots))} lack (imported real "
-                          f"grasps); train a no-action variant: {', '.join(NO_ACTION_VARIANTS)}")
+        raise ConfigError(
+            "variant",
+            f"{variant} conditions on an action and a pose, which "
+            f"the grasps in {', '.join(map(str, roots))} lack (imported real "
+            f"grasps); train a no-action variant: {', '.join(NO_ACTION_VARIANTS)}",
+        )
     masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
     if (out / CHECKPOINT_FILE).exists() and not resume:
         raise ConfigError("resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train "

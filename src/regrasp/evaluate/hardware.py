@@ -1,0 +1,114 @@
+"""The learned policy on a real robot: the evaluation's episode (``episode.run_placed``) on a
+``hw.robot.Robot`` built from a hardware YAML. ``dry_run`` replaces the gripper's TCP
+connection with a printout of the commands it would send (the driver still encodes them) and
+the arm with a printout of its motions; the sensors then read their recorded frames.
+
+Each episode is appended to ``out/episodes.jsonl`` as it ends, so an interrupted session
+keeps what it did; ``out/summary.json`` has the success rate with its Wilson interval.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regrasp import fields as F
+from regrasp import fileio
+from regrasp.collect.labels import tactile_contact
+from regrasp.errors import ConfigError
+from regrasp.evaluate.episode import run_placed
+from regrasp.evaluate.table2 import wilson_interval
+from regrasp.hw.adapters import load_adapter
+from regrasp.hw.cameras import DepthCamera, GelSightReader, open_source
+from regrasp.hw.config import HardwareConfig
+from regrasp.hw.robot import DryRunArm, Robot
+from regrasp.hw.wsg50 import WSG50, DryRunTransport
+from regrasp.policy.build import build_policy
+from regrasp.sim.config import SimConfig, WorkspaceConfig
+
+EPISODES_FILE, SUMMARY_FILE = "episodes.jsonl", "summary.json"
+
+
+def robot_world(sim: SimConfig, cfg: HardwareConfig) -> SimConfig:
+    """The policy's world with the real workspace (the YAML's ``workspace`` overrides)."""
+    known = set(WorkspaceConfig.__dataclass_fields__)
+    unknown = sorted(set(cfg.workspace) - known)
+    if unknown:
+        raise ConfigError("workspace", f"has unknown key {unknown[0]!r} (known: "
+                          f"{', '.join(sorted(known))})")  # fmt: skip
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.workspace.items()}
+    return replace(sim, workspace=replace(sim.workspace, **values))
+
+
+def build_robot(cfg: HardwareConfig, sim: SimConfig, dry_run: bool,
+                log: Callable[[str], None] = print) -> Robot:  # fmt: skip
+    """The robot of ``cfg``: its gripper, arm, GelSights and camera (module docstring)."""
+    g = cfg.gripper
+    if dry_run:
+        gripper = WSG50(DryRunTransport(log), g.speed_mm_s)
+        arm = DryRunArm(np.asarray(cfg.arm.start_pose, dtype=float), log)
+    else:
+        if g.host is None or cfg.arm.adapter is None:
+            raise ConfigError("gripper.host", "and arm.adapter are needed to run on hardware "
+                                              "(or --dry-run)")  # fmt: skip
+        gripper = WSG50.connect(g.host, g.port, g.timeout_s, g.speed_mm_s)
+        arm = load_adapter(cfg.arm.adapter, cfg.arm.options, "arm.adapter")
+    tactile = (sim.gelsight_left.height_px, sim.gelsight_left.width_px)
+    gelsights = {side: GelSightReader(open_source(s.source), tactile, s.crop_px)
+                 for side, s in (("left", cfg.gelsight_left),
+                                 ("right", cfg.gelsight_right))}  # fmt: skip
+    cam = cfg.camera
+    if len(cam.camera_to_table) != 4 or min(cam.intrinsics[:2]) <= 0:
+        raise ConfigError("camera", "needs intrinsics (fx, fy > 0, cx, cy) and a 4 x 4 "
+                                    "camera_to_table")  # fmt: skip
+    camera = DepthCamera(open_source(cam.color), open_source(cam.depth), cam.intrinsics,
+                         np.asarray(cam.camera_to_table), (sim.camera.rgb_height_px,
+                         sim.camera.rgb_width_px), cam.depth_scale_m)  # fmt: skip
+    return Robot(sim, arm, gripper, gelsights, camera, cfg.object_name, g.open_width_mm,
+                 g.part_width_mm, touch=tactile_contact,
+                 sleep=(lambda s: None) if dry_run else time.sleep, log=log)  # fmt: skip
+
+
+def run_hw(cfg: HardwareConfig, out: str | Path, dry_run: bool = False,
+           episodes: int | None = None, confirm: Callable[[int], None] | None = None,
+           log: Callable[[str], None] = print) -> dict[str, Any]:  # fmt: skip
+    """``episodes`` (default: the config's) of the learned policy; ``confirm(i)`` runs
+    before each (a real robot's operator places the object). Returns the summary."""
+    out = Path(out)
+    policy = build_policy("learned", cfg.checkpoint, threshold=cfg.threshold)
+    if not policy.model.cfg.use_action:
+        raise ConfigError("checkpoint", "holds a no-action model; the policy chooses "
+                                        "regrasps with an action-conditional one")  # fmt: skip
+    policy.sim = robot_world(policy.sim, cfg)
+    robot = build_robot(cfg, policy.sim, dry_run, log)
+    fileio.write_text(out / "hardware_config.json",
+                      json.dumps({"dry_run": dry_run, **cfg.to_dict()}, indent=2))  # fmt: skip
+    rng = np.random.default_rng(cfg.seed)
+    results = []
+    try:
+        if cfg.gripper.home:
+            robot.gripper.home()
+        for i in range(episodes or cfg.episodes):
+            if confirm is not None:
+                confirm(i)
+            robot.open()  # the simulated gripper starts each episode open
+            episode = run_placed(robot, policy, rng, cfg.max_regrasps).to_dict()
+            results.append({"episode": i, "dry_run": dry_run, **episode})
+            with open(out / EPISODES_FILE, "a") as fh:
+                fh.write(json.dumps(results[-1]) + "\n")
+            log(f"episode {i}: {'held' if episode['success'] else 'dropped'} after "
+                f"{episode['regrasps']} regrasps, {episode['force_n']:.1f} N")  # fmt: skip
+    finally:
+        robot.gripper.close()
+    k, n = sum(r["success"] for r in results), len(results)
+    summary = {"episodes": n, "successes": k, "success_rate": k / n,
+               "ci95": list(wilson_interval(k, n)), "dry_run": dry_run,
+               F.OBJECT_NAME: cfg.object_name}  # fmt: skip
+    fileio.write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2))
+    return summary

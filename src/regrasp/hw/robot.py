@@ -1,0 +1,150 @@
+"""A real robot with the simulated ``World``'s interface, so that the episode the evaluation
+runs in simulation (``evaluate.episode.run_placed``: approach, regrasp, lift) runs on it
+unchanged and the learned policy sees the same observation dict.
+
+Poses are the pad centre's (x, y, z [m], yaw [rad]) in the table frame the simulator uses
+(table top at z = 0); the ``Arm`` adapter maps them to its robot's base frame and flange.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+from typing import Protocol
+
+import numpy as np
+
+from regrasp import fields as F
+from regrasp.errors import CommandError
+from regrasp.hw.cameras import DepthCamera, GelSightReader
+from regrasp.hw.wsg50 import FORCE_N, HOLDING, WSG50
+from regrasp.sim.config import SimConfig
+
+
+class Arm(Protocol):
+    """The four-DoF motions the policy issues (the pad centre in the table frame)."""
+
+    def pose(self) -> np.ndarray:
+        """x, y, z (m), yaw (rad) now."""
+        ...
+
+    def move_to(self, pose: np.ndarray, speed_m_s: float) -> None:
+        """Move in a straight line to ``pose`` and return when it is reached."""
+        ...
+
+
+@dataclass
+class DryRunArm:
+    """No arm: prints each motion and takes its target as reached."""
+
+    start: np.ndarray
+    log: Callable[[str], None] = print
+
+    def __post_init__(self) -> None:
+        self._pose = np.asarray(self.start, dtype=float).copy()
+
+    def pose(self) -> np.ndarray:
+        return self._pose.copy()
+
+    def move_to(self, pose: np.ndarray, speed_m_s: float) -> None:
+        x, y, z, yaw = (float(v) for v in pose)
+        self.log(f"arm move_to x {x * 100:+.1f} cm y {y * 100:+.1f} cm z {z * 100:.1f} cm "
+                 f"yaw {np.degrees(yaw):+.1f} deg at {speed_m_s:.2f} m/s")  # fmt: skip
+        self._pose = np.asarray(pose, dtype=float).copy()
+
+
+@dataclass
+class Robot:
+    """See the module docstring. ``config`` is the policy's world (workspace, force range,
+    home and lift heights, hold time); ``touch`` a contact detector (image, pre-contact
+    frame) -> bool: a lifted grasp holds when the gripper still holds its part and both
+    GelSights still touch it."""
+
+    config: SimConfig
+    arm: Arm
+    gripper: WSG50
+    gelsights: dict[str, GelSightReader]
+    camera: DepthCamera
+    object_name: str = "object"
+    open_width_mm: float = 110.0
+    part_width_mm: float = 0.0
+    touch: Callable[[np.ndarray, np.ndarray], bool] | None = None
+    sleep: Callable[[float], None] = time.sleep
+    log: Callable[[str], None] = print
+    force_command_n: float = field(default=0.0, init=False)
+
+    def __post_init__(self) -> None:
+        self.object = SimpleNamespace(name=self.object_name)
+
+    # -------------------------------------------------- motion
+    def commanded_pose(self) -> np.ndarray:
+        return self.arm.pose()
+
+    def check_pose(self, pose) -> None:
+        ws = self.config.workspace
+        for axis, (lo, hi) in zip("xyz", (ws.x_range_m, ws.y_range_m, ws.z_range_m), strict=True):
+            v = float(pose["xyz".index(axis)])
+            if not lo - 1e-6 <= v <= hi + 1e-6:
+                raise CommandError(f"target {axis} = {v:.3f} m outside the workspace "
+                                   f"[{lo}, {hi}] m")  # fmt: skip
+
+    def move_to(self, pose) -> None:
+        pose = np.asarray(pose, dtype=float)
+        self.check_pose(pose)
+        self.arm.move_to(pose, self.config.gripper.move_speed_m_s)
+
+    def move_relative(self, dx: float, dy: float, dz: float, dyaw: float) -> None:
+        self.move_to(self.arm.pose() + np.array([dx, dy, dz, dyaw]))
+
+    # -------------------------------------------------- gripper
+    def open(self) -> None:
+        self.gripper.release(self.open_width_mm)
+        self.force_command_n = 0.0
+
+    def close(self, force_n: float) -> None:
+        """Record both pre-contact frames, then grasp with ``force_n``; a force below the
+        gripper's minimum is sent as that minimum (and said)."""
+        for reader in self.gelsights.values():
+            reader.capture_background()
+        sent = float(np.clip(force_n, *FORCE_N))
+        if sent != force_n:
+            self.log(f"force {force_n:.1f} N is outside the WSG-50's {FORCE_N[0]:g}-"
+                     f"{FORCE_N[1]:g} N; sending {sent:.1f} N")  # fmt: skip
+        self.gripper.grasp(sent, self.part_width_mm)
+        self.force_command_n = float(force_n)
+
+    def lift_and_hold(self) -> bool:
+        """Lift, hold, judge, then put the object back where it was and let go."""
+        g = self.config.gripper
+        start = self.arm.pose()
+        self.arm.move_to(start + np.array([0.0, 0.0, g.lift_height_m, 0.0]), g.lift_speed_m_s)
+        self.sleep(g.hold_s)
+        held = self.gripper.grasping_state() == HOLDING
+        if held and self.touch is not None:
+            held = all(self.touch(r.read(), r.pre_contact()) for r in self.gelsights.values())
+        self.arm.move_to(start, g.lift_speed_m_s)
+        self.open()
+        up = start.copy()
+        up[2] = max(float(start[2]), g.home_z_m)
+        self.arm.move_to(up, g.move_speed_m_s)
+        return bool(held)
+
+    # -------------------------------------------------- sensing
+    def observe(self, depth: bool = True) -> dict[str, np.ndarray]:
+        obs = {F.RGB: self.camera.rgb()}
+        if depth:
+            obs[F.DEPTH] = self.camera.depth_m()
+        for side, reader in self.gelsights.items():
+            obs[F.TACTILE[side]] = reader.read()
+            obs[F.TACTILE_BACKGROUND[side]] = reader.pre_contact()
+        obs[F.POSE] = self.arm.pose().astype(np.float32)
+        obs[F.FORCE] = np.array([self.force_command_n], dtype=np.float32)
+        return obs
+
+    def scene_point_cloud(self) -> np.ndarray:
+        return self.camera.points()
+
+    def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.camera.position(), self.camera.camera_to_table[:3, :3].copy()

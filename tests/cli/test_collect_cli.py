@@ -27,7 +27,7 @@ def test_collect_then_info_and_show(tmp_path, capsys):
                 "bytes"):  # fmt: skip
         assert key in info
     assert info["examples"] == 6 and info["trials"] == 2
-    assert info["per_kind"] == {"grasp": 2, "hold": 2, "release": 2}
+    assert info["per_kind"] == {"grasp": 2, "hold": 2, "release": 2, "evaluate": 0}
     assert sum(info["objects"].values()) == 2 and info["bytes"] > 0
     assert main(["dataset", "info", str(out)]) == 0
     assert "6 examples from 2 trials" in capsys.readouterr().out

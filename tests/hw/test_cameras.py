@@ -65,3 +65,26 @@ def test_depth_points_land_in_the_table_frame(tmp_path):
     assert cyl is not None
     assert np.hypot(cyl.centre_x_m - BOX_CENTRE[0], cyl.centre_y_m - BOX_CENTRE[1]) < 0.015
     assert abs(cyl.height_m - BOX_HEIGHT) < 0.005
+
+
+def test_a_camera_through_opencv_gives_rgb_frames(tmp_path):
+    """A video file stands for the UVC device (OpenCV opens both by path): red, green and
+    blue frames come out in RGB order, after the stale frames are dropped."""
+    import cv2
+
+    from regrasp.hw.cameras import OpenCVCamera
+
+    path = str(tmp_path / "gel.avi")
+    writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"MJPG"), 10, (64, 48))
+    for bgr in ((0, 0, 255), (0, 255, 0), (255, 0, 0)) * 2:
+        writer.write(np.full((48, 64, 3), bgr, np.uint8))
+    writer.release()
+    camera = OpenCVCamera(path, flush_frames=0)
+    colours = [camera.read()[24, 32].astype(int) for _ in range(3)]
+    for got, want in zip(colours, ((255, 0, 0), (0, 255, 0), (0, 0, 255)), strict=True):
+        assert np.abs(got - want).max() <= 8  # JPEG
+    camera.flush_frames = 1  # drops the red frame, reads the green one
+    assert np.abs(camera.read()[24, 32].astype(int) - (0, 255, 0)).max() <= 8
+    camera.close()
+    with pytest.raises(SensorError, match="cannot be opened"):
+        OpenCVCamera(str(tmp_path / "missing.avi"))

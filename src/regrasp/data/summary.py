@@ -73,7 +73,12 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
     successes = sum(y for _, y, _ in trials.values())
     agree = sum(y == yt for _, y, yt in trials.values())
     total_bytes = sum(p.stat().st_size for p in shards)
-    meta = read_collection(root) if (root / COLLECTION_FILE).is_file() else {}
+    meta = {}
+    if (root / COLLECTION_FILE).is_file():
+        try:
+            meta = read_collection(root)
+        except DatasetError as exc:  # reported, the shards still summarised
+            problems.append(str(exc))
     return {
         "root": str(root),
         "source": meta.get("source", "simulation"),

@@ -81,7 +81,7 @@ def test_bf16_scoring_chooses_what_float32_would(preset):
     assert p16.dtype == np.float32 and bf16.model.platt.dtype == torch.float32
     assert p32[np.argmax(p16)] >= p32.max() - 0.005
     np.testing.assert_allclose(p16, p32, atol=0.05)
-    assert next(bf16.compute.parameters()).dtype == torch.bfloat16
+    assert next(bf16.compute[0].parameters()).dtype == torch.bfloat16
     assert next(model.parameters()).dtype == torch.float32  # the model itself is untouched
     with pytest.raises(ValueError, match="precision must be one of"):
         FastScorer(model, precision="fp16")

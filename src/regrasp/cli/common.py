@@ -30,3 +30,20 @@ def add_training_options(parser) -> None:
                         help="PyTorch threads (default: the cores no other process keeps "
                              "busy at the start; kept for the run, as the weights depend on "
                              "it)")  # fmt: skip
+
+
+def add_planner_options(parser) -> None:
+    """--objective, --search, --kappa, --trust-region (``policy.build.build_policy``)."""
+    from regrasp.plan.objectives import OBJECTIVES
+    from regrasp.policy.build import SEARCHES
+
+    parser.add_argument("--objective", default="max_success", choices=OBJECTIVES,
+                        help="pessimistic: mean - kappa x std of an ensemble's "
+                             "members")  # fmt: skip
+    parser.add_argument("--search", default="random", choices=SEARCHES)
+    parser.add_argument("--kappa", type=float, default=1.0,
+                        help="the pessimistic objective's weight on the members' spread "
+                             "(1)")  # fmt: skip
+    parser.add_argument("--trust-region", type=float, default=0.0,
+                        help="cem: start at the current grasp with this fraction of each "
+                             "range as the spread (0: the whole range)")  # fmt: skip

@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from regrasp.cli.common import add_force, claim
+from regrasp.cli.common import add_force, add_planner_options, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRECISIONS
-from regrasp.plan.objectives import OBJECTIVES
-from regrasp.policy.build import POLICIES, SEARCHES
+from regrasp.policy.build import POLICIES
 
 
 def add_policy_arguments(p, required: bool = False) -> None:
@@ -17,8 +16,7 @@ def add_policy_arguments(p, required: bool = False) -> None:
     p.add_argument("--policy", required=required, default=None if required else "cylinder",
                    choices=POLICIES)  # fmt: skip
     p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
-    p.add_argument("--objective", default="max_success", choices=OBJECTIVES)
-    p.add_argument("--search", default="random", choices=SEARCHES)
+    add_planner_options(p)
     p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
     p.add_argument(
         "--touch-first",
@@ -34,7 +32,8 @@ def policy_from_args(args):
     from regrasp.policy.build import build_policy
 
     return build_policy(args.policy, args.checkpoint, args.objective, args.search,
-                        args.threshold, args.touch_first, args.precision)  # fmt: skip
+                        args.threshold, args.touch_first, args.precision, args.kappa,
+                        args.trust_region)  # fmt: skip
 
 
 def add_parser(sub) -> None:

@@ -7,7 +7,7 @@ import os
 from functools import partial
 from pathlib import Path
 
-from regrasp.cli.common import add_force, claim
+from regrasp.cli.common import add_force, add_planner_options, claim
 
 
 def add_parser(sub) -> None:
@@ -19,6 +19,7 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="as `regrasp evaluate --seed` (0)")
     p.add_argument("--checkpoint", default=None,
                    help="a trained model: its choice, regret, ranking AUC")  # fmt: skip
+    add_planner_options(p)
     p.add_argument("--workers", type=int, default=0, help="processes (0: all cores)")
     p.add_argument("--out", type=Path, required=True, help="run folder (resumed if present)")
     p.add_argument("--no-progress", action="store_true")
@@ -38,10 +39,12 @@ def run(args) -> int:
 
         load_checkpoint(args.checkpoint)  # readable, before any folder is made
         sha = checkpoint_sha256(args.checkpoint)
-        factory = partial(checked_learned_policy, str(args.checkpoint), sha)
+        factory = partial(checked_learned_policy, str(args.checkpoint), sha, 0.9,
+                          args.objective, args.search, args.kappa, args.trust_region)  # fmt: skip
     cfg = OracleConfig(starts=args.starts, actions=args.actions, seed=args.seed,
                        checkpoint=None if args.checkpoint is None else str(args.checkpoint),
-                       checkpoint_sha256=sha)  # fmt: skip
+                       checkpoint_sha256=sha, objective=args.objective, search=args.search,
+                       kappa=args.kappa, trust_region=args.trust_region)  # fmt: skip
     workers = args.workers or max(1, os.cpu_count() or 1)
     claim(args, "oracle")
     result = run_oracle(sets, cfg, args.out, workers, factory, progress=not args.no_progress)

@@ -15,6 +15,7 @@ import numpy as np
 
 from regrasp import fileio
 from regrasp.data.dataset import GraspDataset
+from regrasp.data.schema import CALIBRATE_ON
 from regrasp.errors import ConfigError, RegraspError
 
 SPLIT_NAMES = ("train", "calib", "val")
@@ -45,11 +46,15 @@ def split_trials(trial_keys: np.ndarray, fraction: float, seed: int, salt: int,
 
 
 def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction: float,
-               folds: int | None = None,
-               fold: int | None = None) -> dict[str, np.ndarray]:  # fmt: skip
+               folds: int | None = None, fold: int | None = None,
+               calibrate_on: str = "trials") -> dict[str, np.ndarray]:  # fmt: skip
     """Row masks of ``SPLIT_NAMES``: validation is fold ``fold`` of ``folds`` by object when
     folds are given, else ``val_fraction`` of the trials; calibration is ``calib_fraction`` of
-    the remaining trials (for Platt scaling); the rest is training."""
+    the remaining trials, or with ``calibrate_on`` "objects" of the remaining objects (at
+    least one), so Platt scaling is fitted on objects the model never saw; the rest is
+    training."""
+    if calibrate_on not in CALIBRATE_ON:
+        raise ConfigError("calibrate_on", f"must be one of {CALIBRATE_ON}, got {calibrate_on!r}")
     trials = ds.trial_keys()
     if folds:
         if fold is None or not 0 <= fold < folds:
@@ -57,7 +62,10 @@ def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction:
         is_val = np.isin(ds.object_names, object_folds(ds.object_names.tolist(), folds, seed)[fold])
     else:
         is_val = split_trials(trials, val_fraction, seed, salt=1)
-    is_calib = ~is_val & split_trials(trials, calib_fraction, seed, salt=2, among=~is_val)
+    if calibrate_on == "objects":
+        is_calib = ~is_val & _held_out_objects(ds.object_names, ~is_val, calib_fraction, seed)
+    else:
+        is_calib = ~is_val & split_trials(trials, calib_fraction, seed, salt=2, among=~is_val)
     masks = {"train": ~is_val & ~is_calib, "calib": is_calib, "val": is_val}
     if not all(m.any() for m in masks.values()):
         where = ", ".join(map(str, ds.roots))
@@ -66,8 +74,44 @@ def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction:
     return masks
 
 
+def _held_out_objects(names: np.ndarray, among: np.ndarray, fraction: float,
+                      seed: int) -> np.ndarray:  # fmt: skip
+    """Rows of a reproducible random ``fraction`` of the objects in rows ``among`` (at least
+    one, never all)."""
+    objects = np.unique(names[among])
+    rng = np.random.default_rng([seed, 4])
+    n = min(max(1, round(fraction * len(objects))), len(objects) - 1)
+    return np.isin(names, rng.permutation(objects)[:n]) if n > 0 else np.zeros(len(names), bool)
+
+
+def bootstrap_member(ds: GraspDataset, masks: dict[str, np.ndarray], seed: int,
+                     member: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:  # fmt: skip
+    """Ensemble member ``member``'s share of a split: its training rows (indices, repeated)
+    are those of a bootstrap sample of the training objects -- as many draws as objects,
+    with replacement, an object drawn twice contributes its rows twice -- and its
+    calibration mask adds the training objects it never drew (out of bag: unseen by it, as
+    the validation objects are) to the calibration split."""
+    names, train = ds.object_names, masks["train"]
+    objects = np.unique(names[train])
+    drawn = np.random.default_rng([seed, 5, member]).choice(objects, size=len(objects))
+    rows = np.concatenate([np.nonzero(train & (names == o))[0] for o in drawn])
+    out_of_bag = train & ~np.isin(names, drawn)
+    return rows, {**masks, "train": train & np.isin(names, drawn),
+                  "calib": masks["calib"] | out_of_bag}  # fmt: skip
+
+
 def subsets(ds: GraspDataset, masks: dict[str, np.ndarray]) -> dict[str, GraspDataset]:
     return {name: ds.subset(np.nonzero(m)[0]) for name, m in masks.items()}
+
+
+def member_subsets(ds: GraspDataset, masks: dict[str, np.ndarray], seed: int, member: int
+                   ) -> tuple[dict[str, np.ndarray], dict[str, GraspDataset]]:  # fmt: skip
+    """(masks, datasets) of a single model (``member`` -1) or of ensemble member
+    ``member`` (``bootstrap_member``: its training rows repeated as drawn)."""
+    if member < 0:
+        return masks, subsets(ds, masks)
+    rows, masks = bootstrap_member(ds, masks, seed, member)
+    return masks, {**subsets(ds, masks), "train": ds.subset(rows)}
 
 
 def save_splits(folder: Path, ds: GraspDataset, masks: dict[str, np.ndarray]) -> Path:

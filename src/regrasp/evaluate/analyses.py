@@ -36,12 +36,12 @@ def held_out_states(model_dir: str | Path, max_states: int = 200, seed: int = 0)
     from regrasp.collect.labels import tactile_contact
     from regrasp.data.dataset import GraspDataset
     from regrasp.data.splits import load_split
-    from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
+    from regrasp.model.checkpoint import load_checkpoint, single_model
     from regrasp.plan.scoring import FastScorer
 
     model_dir = Path(model_dir)
     config = _training_config(model_dir)
-    model = model_from_checkpoint(load_checkpoint(model_dir))
+    model = single_model(load_checkpoint(model_dir), "the analyses")
     data = [Path(d) for d in config["data"]]
     if not all(d.is_dir() for d in data):
         raise RegraspError(f"{', '.join(map(str, data))}: the dataset {model_dir} was "

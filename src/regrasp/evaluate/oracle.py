@@ -47,6 +47,11 @@ class OracleConfig:
     max_regrasps: int = 10  # of the cylinder baseline's episode (it lifts at once)
     checkpoint: str | None = None  # a model whose planner choice and ranking are measured
     checkpoint_sha256: str = ""
+    # The planner making that choice (policy.build.build_policy's options).
+    objective: str = "max_success"
+    search: str = "random"
+    kappa: float = 1.0
+    trust_region: float = 0.0
 
     def __post_init__(self) -> None:
         if self.starts < 1:

@@ -20,7 +20,7 @@ from regrasp import fileio
 from regrasp.data.dataset import GraspDataset
 from regrasp.errors import ConfigError
 from regrasp.evaluate.table2 import wilson_interval
-from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
+from regrasp.model.checkpoint import load_checkpoint, single_model
 from regrasp.model.config import NO_ACTION_VARIANTS
 from regrasp.train.batching import predict_logits
 from regrasp.train.metrics import (
@@ -44,7 +44,7 @@ def evaluate_transfer(checkpoint: str | Path, data: list[str | Path],
     """Score every grasp of ``data`` with ``checkpoint``'s no-action model; write
     transfer.json, transfer.md and reliability.png into ``out``; return the results."""
     ckpt = load_checkpoint(checkpoint)
-    model = model_from_checkpoint(ckpt)
+    model = single_model(ckpt, "evaluate-transfer")
     if model.cfg.use_action:
         raise ConfigError("checkpoint", f"holds a '{ckpt['variant']}' model, which needs an "
                           "action and a pose the recorded grasps lack; train a no-action "

@@ -20,6 +20,7 @@ from regrasp import fileio
 from regrasp.data.schema import READABLE_SCHEMA_VERSIONS, SCHEMA_VERSION
 from regrasp.errors import RegraspError, first_line
 from regrasp.model.config import ModelConfig
+from regrasp.model.ensemble import Ensemble
 from regrasp.model.network import VisuoTactileNet
 from regrasp.sim.config import SimConfig
 
@@ -80,6 +81,29 @@ def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset:
     fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
 
 
+def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = None) -> None:
+    """One checkpoint holding the trained members at ``member_paths`` (same variant, preset,
+    model config, dataset and world); its ``train_config`` is member 0's."""
+    members = [load_checkpoint(p) for p in member_paths]
+    first = members[0]
+    for key in ("variant", "preset", "model_config", "dataset_fingerprint", "sim_config"):
+        if any(m[key] != first[key] for m in members):
+            raise CheckpointError(f"{member_paths[0].parent}: ensemble members differ in {key}")
+    payload = {
+        "checkpoint_version": CHECKPOINT_VERSION, "schema_version": SCHEMA_VERSION,
+        "variant": first["variant"], "preset": first["preset"],
+        "model_config": json.dumps(first["model_config"]),
+        "train_config": json.dumps(first["train_config"]),
+        "dataset_fingerprint": first["dataset_fingerprint"], "iteration": first["iteration"],
+        "members": [m["model"] for m in members], "optimizer": {}, "scheduler": {},
+        "extra": json.dumps({**(extra or {}), "members": [str(p) for p in member_paths]}),
+        "sim_config": json.dumps(first["sim_config"]),
+    }  # fmt: skip
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
+
+
 def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:
     """Read a checkpoint safely and check it; ``variant`` must match when given."""
     path = checkpoint_path(path)
@@ -114,8 +138,22 @@ def sim_config_of(ckpt: dict[str, Any]) -> SimConfig | None:
     return None if d is None else SimConfig.from_dict(d)
 
 
-def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet:
-    """The trained model (eval mode), with its normalisation and calibration."""
-    model = VisuoTactileNet(ModelConfig(**ckpt["model_config"]))
-    model.load_state_dict(ckpt["model"])
-    return model.eval()
+def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet | Ensemble:
+    """The trained model (eval mode), with its normalisation and calibration; an
+    ``Ensemble`` for an ensemble checkpoint (``save_ensemble``)."""
+    states = ckpt["members"] if "members" in ckpt else [ckpt["model"]]
+    models = []
+    for state in states:
+        model = VisuoTactileNet(ModelConfig(**ckpt["model_config"]))
+        model.load_state_dict(state)
+        models.append(model.eval())
+    return Ensemble(models).eval() if "members" in ckpt else models[0]
+
+
+def single_model(ckpt: dict[str, Any], what: str) -> VisuoTactileNet:
+    """``model_from_checkpoint`` for uses that take one network; an ensemble is refused in
+    one line naming ``what`` and where its members are."""
+    if "members" in ckpt:
+        raise CheckpointError(f"{ckpt['path']}: an ensemble; {what} takes one model (its "
+                              f"members: {ckpt['extra'].get('members', [])[:1]} ...)")  # fmt: skip
+    return model_from_checkpoint(ckpt)

@@ -1,4 +1,6 @@
-"""Which candidate to take, given calibrated success probabilities."""
+"""Which candidate to take, given calibrated success probabilities: (N,) of one model, or
+(K, N) of an ensemble's K members (the objectives then read their mean, and the pessimistic
+one their spread too)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ import numpy as np
 from regrasp.errors import ConfigError
 from regrasp.plan.actions import paper_ranges
 
-OBJECTIVES = ("max_success", "min_force", "tradeoff")
+OBJECTIVES = ("max_success", "min_force", "tradeoff", "pessimistic")
 
 
 def max_success(p: np.ndarray, candidates: np.ndarray) -> int:
@@ -34,7 +36,24 @@ def tradeoff(p: np.ndarray, candidates: np.ndarray, weight: float = 0.2,
     return int(np.argmax(p - weight * candidates[:, 4] / max_force_n))
 
 
+def pessimistic_value(members: np.ndarray, kappa: float = 1.0) -> np.ndarray:
+    """mean - kappa * std over the members' probabilities, per candidate: a candidate the
+    members disagree on is worth less than its mean (one model: its probability)."""
+    m = np.atleast_2d(members)
+    return m.mean(axis=0) - kappa * m.std(axis=0)
+
+
+def pessimistic(members: np.ndarray, candidates: np.ndarray, kappa: float = 1.0) -> int:
+    """argmax of ``pessimistic_value``: the planner cannot pick an action because one model
+    happens to overrate it."""
+    return int(np.argmax(pessimistic_value(members, kappa)))
+
+
 def choose(objective: str, p: np.ndarray, candidates: np.ndarray, **kwargs) -> int:
+    """The chosen candidate's index; ``p`` (N,) or (K, N) (module docstring)."""
+    if objective == "pessimistic":
+        return pessimistic(p, candidates, **kwargs)
+    p = np.atleast_2d(p).mean(axis=0)
     if objective == "max_success":
         return max_success(p, candidates)
     if objective == "min_force":

@@ -15,6 +15,7 @@ import torch
 
 from regrasp.data.schema import IMAGE_FIELDS
 from regrasp.model.config import resolve_precision
+from regrasp.model.ensemble import Ensemble, members_of
 from regrasp.model.network import VisuoTactileNet
 
 
@@ -30,34 +31,49 @@ def _one(state: dict) -> dict:
 
 
 class FastScorer:
-    """Calibrated success probabilities of many action vectors for one state.
+    """Calibrated success probabilities of many action vectors for one state, for a model or
+    an ensemble (``model.ensemble``: every member scores the candidates, in one call).
 
     ``precision`` (``regrasp.model.config.PRECISIONS``): ``fp32``, ``bf16`` (a bfloat16,
-    channels-last copy of the network computes the logits; Platt scaling and the returned
+    channels-last copy of each network computes the logits; Platt scaling and the returned
     probabilities stay float32) or ``auto`` (bf16 where the CPU has native bfloat16)."""
 
-    def __init__(self, model: VisuoTactileNet, chunk: int = 8192, precision: str = "fp32"):
+    def __init__(self, model: VisuoTactileNet | Ensemble, chunk: int = 8192,
+                 precision: str = "fp32"):  # fmt: skip
         self.model = model.eval()
+        self.members = members_of(model)
+        self.ensemble = isinstance(model, Ensemble)
         self.chunk = chunk
         self.precision = resolve_precision(precision)
-        self.compute = model
+        self.compute = self.members
         if self.precision == "bf16":
-            self.compute = copy.deepcopy(model).to(torch.bfloat16)
-            self.compute = self.compute.to(memory_format=torch.channels_last).eval()
+            self.compute = [copy.deepcopy(m).to(torch.bfloat16).to(
+                memory_format=torch.channels_last).eval() for m in self.members]  # fmt: skip
 
     @torch.no_grad()
     def encode(self, state: dict) -> torch.Tensor:
-        return self.compute.encode_state(_one(state))
+        """The state's share of the first fusion layer: (1, H), or (K, 1, H) for K members."""
+        one = _one(state)
+        encoded = [c.encode_state(one) for c in self.compute]
+        return torch.stack(encoded) if self.ensemble else encoded[0]
 
     @torch.no_grad()
-    def probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
-        """``state``: observation dict (images as in the dataset) or an encode() result."""
+    def member_probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
+        """(K, N): each member's calibrated probabilities (K = 1 for a single model).
+        ``state``: an observation dict (images as in the dataset) or an encode() result."""
         s = state if torch.is_tensor(state) else self.encode(state)
-        a, b = self.model.platt.float()
+        states = s if self.ensemble else s.unsqueeze(0)
         v = torch.as_tensor(vectors, dtype=torch.float32)
-        out = [torch.sigmoid(a * self.compute.score(s, v[i : i + self.chunk]) + b)
-               for i in range(0, len(v), self.chunk)]  # fmt: skip
-        return torch.cat(out).cpu().numpy()
+        out = []
+        for member, compute, s_k in zip(self.members, self.compute, states, strict=True):
+            a, b = member.platt.float()
+            out.append(torch.cat([torch.sigmoid(a * compute.score(s_k, v[i : i + self.chunk]) + b)
+                                  for i in range(0, len(v), self.chunk)]))  # fmt: skip
+        return torch.stack(out).cpu().numpy()
+
+    def probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
+        """(N,): the calibrated probabilities (an ensemble's: the members' mean)."""
+        return self.member_probabilities(state, vectors).mean(axis=0)
 
 
 @torch.no_grad()

@@ -1,7 +1,8 @@
 """Searching the action space: the paper's stochastic search, and the cross-entropy method.
 
-Both take ``score(candidates (N, 5)) -> calibrated probabilities (N,)`` and return the chosen
-candidate, its probability and how many candidates were scored.
+Both take ``score(candidates (N, 5)) -> calibrated probabilities``, (N,) for one model or
+(K, N) for an ensemble's members, and return the chosen candidate, its (mean) probability,
+the members' spread there and how many candidates were scored.
 """
 
 from __future__ import annotations
@@ -11,8 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from regrasp.errors import ConfigError
 from regrasp.plan.actions import ActionRanges, paper_ranges, sample_candidates
-from regrasp.plan.objectives import choose
+from regrasp.plan.objectives import OBJECTIVES, choose, pessimistic_value
 
 ScoreFn = Callable[[np.ndarray], np.ndarray]
 
@@ -20,8 +22,14 @@ ScoreFn = Callable[[np.ndarray], np.ndarray]
 @dataclass(frozen=True)
 class Decision:
     action: np.ndarray  # dx, dy, dz (m), dyaw (rad), force (N)
-    probability: float
+    probability: float  # calibrated; an ensemble's: the members' mean
     evaluations: int
+    spread: float = 0.0  # the ensemble members' standard deviation there (0: one model)
+
+
+def _decision(members: np.ndarray, cands: np.ndarray, i: int, evaluations: int) -> Decision:
+    m = np.atleast_2d(members)[:, i]
+    return Decision(cands[i], float(m.mean()), evaluations, float(m.std()))
 
 
 @dataclass(frozen=True)
@@ -33,39 +41,64 @@ class RandomSearch:
     ranges: ActionRanges = field(default_factory=paper_ranges)
     objective: str = "max_success"
     threshold: float = 0.9  # for min_force
+    kappa: float = 1.0  # for pessimistic: mean - kappa * std of an ensemble's members
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator) -> Decision:
+    def plan(self, score: ScoreFn, rng: np.random.Generator,
+             current: np.ndarray | None = None) -> Decision:  # fmt: skip
         cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges)
         p = score(cands)
-        kwargs = {"threshold": self.threshold} if self.objective == "min_force" else {}
-        i = choose(self.objective, p, cands, **kwargs)
-        return Decision(cands[i], float(p[i]), len(cands))
+        kwargs = {"min_force": {"threshold": self.threshold},
+                  "pessimistic": {"kappa": self.kappa}}.get(self.objective, {})  # fmt: skip
+        return _decision(p, cands, choose(self.objective, p, cands, **kwargs), len(cands))
 
 
 @dataclass(frozen=True)
 class CEMSearch:
     """Cross-entropy method: refit a Gaussian (clipped to the ranges) to the elite fraction of
-    each population; maximises the success probability."""
+    each population; maximises the success probability (``objective`` "pessimistic": mean -
+    kappa * std of an ensemble's members). With ``trust_region`` > 0 the first Gaussian is
+    centred on the current grasp (no motion, the current force) with that fraction of each
+    range's half-width as its spread, so the search refines the grasp it has instead of
+    jumping to the far corners of the range where a model extrapolates."""
 
     iterations: int = 4
     population: int = 500
     elite_fraction: float = 0.1
     ranges: ActionRanges = field(default_factory=paper_ranges)
     min_std_fraction: float = 0.02
+    objective: str = "max_success"
+    kappa: float = 1.0
+    trust_region: float = 0.0
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator) -> Decision:
+    def __post_init__(self) -> None:
+        if self.objective not in ("max_success", "pessimistic"):
+            raise ConfigError("objective", f"of the CEM search must be max_success or "
+                              f"pessimistic (of {OBJECTIVES}), got {self.objective!r}")  # fmt: skip
+        if not 0.0 <= self.trust_region <= 1.0:
+            raise ConfigError("trust_region", f"must be within [0, 1], got {self.trust_region}")
+
+    def plan(self, score: ScoreFn, rng: np.random.Generator,
+             current: np.ndarray | None = None) -> Decision:  # fmt: skip
+        """``current``: the no-change action (zero motion, the current force) the trust
+        region starts from (the range's centre when not given)."""
         lo, hi = self.ranges.low, self.ranges.high
         mean, std = (lo + hi) / 2, (hi - lo) / 2
+        if self.trust_region > 0:
+            mean = np.clip(mean if current is None else np.asarray(current, float), lo, hi)
+            std = self.trust_region * (hi - lo) / 2
         n_elite = max(1, int(round(self.elite_fraction * self.population)))
-        best, best_p, evaluations = mean.copy(), -1.0, 0
+        best, best_value, evaluations = None, -np.inf, 0
+        kappa = self.kappa if self.objective == "pessimistic" else 0.0
         for _ in range(self.iterations):
             cands = np.clip(rng.normal(mean, std, size=(self.population, 5)), lo, hi)
-            p = score(cands)
+            members = np.atleast_2d(score(cands))
+            value = pessimistic_value(members, kappa)
             evaluations += len(cands)
-            order = np.argsort(p)[::-1]
-            if p[order[0]] > best_p:
-                best, best_p = cands[order[0]].copy(), float(p[order[0]])
+            order = np.argsort(value)[::-1]
+            if value[order[0]] > best_value:
+                best_value = float(value[order[0]])
+                best = _decision(members, cands, int(order[0]), 0)
             elite = cands[order[:n_elite]]
             mean = elite.mean(axis=0)
             std = np.maximum(elite.std(axis=0), self.min_std_fraction * (hi - lo))
-        return Decision(best, best_p, evaluations)
+        return Decision(best.action.copy(), best.probability, evaluations, best.spread)

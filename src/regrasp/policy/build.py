@@ -16,11 +16,14 @@ SEARCHES = ("random", "cem")
 
 def build_policy(name: str, checkpoint: str | None, objective: str = "max_success",
                  search: str = "random", threshold: float = 0.9,
-                 touch_first: bool = False, precision: str = "auto"):  # fmt: skip
+                 touch_first: bool = False, precision: str = "auto", kappa: float = 1.0,
+                 trust_region: float = 0.0):  # fmt: skip
     """``cylinder`` needs no model; ``learned`` and ``random`` read ``checkpoint`` (a training
     folder or checkpoint.pt) and score in ``precision`` (``regrasp.model.config.PRECISIONS``).
     A policy with a model acts in the world its data came from (``policy.sim``, from the
-    checkpoint; the default world for older checkpoints)."""
+    checkpoint; the default world for older checkpoints). ``kappa``: the pessimistic
+    objective's weight on the ensemble members' spread; ``trust_region``: CEM's first spread
+    around the current grasp (0: the whole range)."""
     from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint, sim_config_of
     from regrasp.plan.search import CEMSearch, RandomSearch
     from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
@@ -43,9 +46,11 @@ def build_policy(name: str, checkpoint: str | None, objective: str = "max_succes
                                    threshold=threshold, sim=sim)  # fmt: skip
     ranges = sim.action_ranges()
     if search == "cem":
-        planner = CEMSearch(ranges=ranges)
+        planner = CEMSearch(ranges=ranges, objective=objective, kappa=kappa,
+                            trust_region=trust_region)  # fmt: skip
     else:
-        planner = RandomSearch(ranges=ranges, objective=objective, threshold=threshold)
+        planner = RandomSearch(ranges=ranges, objective=objective, threshold=threshold,
+                               kappa=kappa)  # fmt: skip
     label = ckpt["variant"] + ("_touch_first" if touch_first else "")
     return LearnedPolicy(model, planner, threshold, name=label, touch_first=touch_first, sim=sim,
                          precision=precision)  # fmt: skip
@@ -66,10 +71,13 @@ class _StabilityClassifier:
         return float(self.scorer.probabilities(obs, zero)[0])
 
 
-def checked_learned_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9):
-    """The learned max_success policy of ``checkpoint``, checked against the hash a run (an
-    on-policy collection, an oracle) was started with; one thread, as each of their worker
-    processes has one core. Bound with ``functools.partial``, it is a picklable factory."""
+def checked_learned_policy(checkpoint: str, checkpoint_sha256: str, threshold: float = 0.9,
+                           objective: str = "max_success", search: str = "random",
+                           kappa: float = 1.0, trust_region: float = 0.0):  # fmt: skip
+    """The learned policy of ``checkpoint`` (max_success unless told), checked against the
+    hash a run (an on-policy collection, an oracle) was started with; one thread, as each of
+    their worker processes has one core. Bound with ``functools.partial``, it is a picklable
+    factory."""
     import torch
 
     from regrasp.model.checkpoint import CheckpointError
@@ -78,4 +86,5 @@ def checked_learned_policy(checkpoint: str, checkpoint_sha256: str, threshold: f
     if sha256(checkpoint) != checkpoint_sha256:
         raise CheckpointError(f"{checkpoint} changed since this run started")
     torch.set_num_threads(1)
-    return build_policy("learned", checkpoint, "max_success", "random", threshold)
+    return build_policy("learned", checkpoint, objective, search, threshold, kappa=kappa,
+                        trust_region=trust_region)  # fmt: skip

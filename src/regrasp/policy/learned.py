@@ -41,24 +41,32 @@ class LearnedPolicy:
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
-    def score_fn(self, observation: dict):
-        """``score(candidates (N, 5)) -> calibrated success probabilities (N,)`` for this
-        observation, its state encoded once."""
-        state = self.scorer.encode(observation)
-        pose = np.asarray(observation[F.POSE], dtype=float)
-        force_now = float(observation[F.FORCE][0])
-        if force_now <= 0.0:
+    def force_now(self, observation: dict) -> float:
+        """The grasp force the candidates' force changes are relative to (N)."""
+        force = float(observation[F.FORCE][0])
+        if force <= 0.0:
             # Open fingers: training saw this state only as a released grasp, whose force
             # change is relative to the released force (4-25 N); take the range's middle.
-            force_now = float(np.mean(self.search.ranges.force_range_n))
+            force = float(np.mean(self.search.ranges.force_range_n))
+        return force
+
+    def score_fn(self, observation: dict, members: bool = False):
+        """``score(candidates (N, 5)) -> calibrated success probabilities (N,)`` for this
+        observation, its state encoded once; with ``members`` each ensemble member's, (K, N)
+        (K = 1 for a single model)."""
+        state = self.scorer.encode(observation)
+        pose = np.asarray(observation[F.POSE], dtype=float)
+        force_now = self.force_now(observation)
+        scored = self.scorer.member_probabilities if members else self.scorer.probabilities
 
         def score(candidates: np.ndarray) -> np.ndarray:
-            return self.scorer.probabilities(state, action_vectors(candidates, pose, force_now))
+            return scored(state, action_vectors(candidates, pose, force_now))
 
         return score
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
-        decision = self.search.plan(self.score_fn(observation), rng)
+        current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
+        decision = self.search.plan(self.score_fn(observation, members=True), rng, current)
         a = decision.action
         lift = decision.probability > self.threshold
         if self.touch_first and float(observation[F.FORCE][0]) <= 0.0:

@@ -24,6 +24,12 @@ class TrainConfig:
     # instead of DataLoader workers every epoch.
     cache_mib: int = 0
     calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
+    # data.splits.CALIBRATE_ON: "objects" holds whole objects out for Platt scaling, so the
+    # lift threshold is calibrated on objects the model never saw.
+    calibrate_on: str = "trials"
+    # An ensemble member's index (train.ensemble): it trains on a bootstrap sample of the
+    # training objects and calibrates on those it never drew; -1: a single model.
+    bootstrap: int = -1
     val_fraction: float = 0.1  # of all trials, when no fold is given
     eval_every: int = 500
     checkpoint_every: int = 500

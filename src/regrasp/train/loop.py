@@ -31,7 +31,7 @@ from regrasp import fileio
 from regrasp.cores import threads_for
 from regrasp.data.dataset import GraspDataset, action_vector, dataset_roots
 from regrasp.data.shards import COLLECTION_FILE, dataset_fingerprint, read_collection
-from regrasp.data.splits import save_splits, split_rows, subsets
+from regrasp.data.splits import member_subsets, save_splits, split_rows
 from regrasp.errors import ConfigError, RegraspError
 from regrasp.model.checkpoint import (
     CHECKPOINT_FILE,
@@ -166,7 +166,7 @@ def _build(roots: list[Path], out: Path, variant: str, preset: str, cfg: TrainCo
     """The model (new, or the checkpoint's to resume), its optimizer and schedule."""
     rank, world, device = _ddp()
     ckpt_path = out / CHECKPOINT_FILE
-    torch.manual_seed(cfg.seed)
+    torch.manual_seed(cfg.seed + 7919 * (cfg.bootstrap + 1))  # an ensemble member's own init
     model = VisuoTactileNet(model_config(preset, variant))
     fingerprint = dataset_fingerprint(roots)
     state = None
@@ -238,14 +238,15 @@ def train(data: str | Path | list[str | Path], out: str | Path, variant: str, pr
             f"the grasps in {', '.join(map(str, roots))} lack (imported real "
             f"grasps); train a no-action variant: {', '.join(NO_ACTION_VARIANTS)}",
         )
-    masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
+    masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold,
+                       cfg.calibrate_on)  # fmt: skip
+    masks, parts = member_subsets(everything, masks, cfg.seed, cfg.bootstrap)
     if (out / CHECKPOINT_FILE).exists() and not resume:
         raise ConfigError("resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train "
                                     "into a new folder)")  # fmt: skip
     threads_before = torch.get_num_threads()
     try:  # the run's thread count (set by _build), this process's own again afterwards
-        run = _build(roots, out, variant, preset, cfg, subsets(everything, masks), pretrained,
-                     resume)  # fmt: skip
+        run = _build(roots, out, variant, preset, cfg, parts, pretrained, resume)
         return _run(run, everything, masks, roots, folds, fold, stop_after, progress)
     finally:
         torch.set_num_threads(threads_before)

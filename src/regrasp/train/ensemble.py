@@ -1,0 +1,91 @@
+"""An ensemble of K models for a planner that does not fool itself (``plan.objectives``:
+pessimistic). Member i is an ordinary training run under ``out/member{i}`` (resumable) with
+``TrainConfig.bootstrap = i``: it trains on a bootstrap sample of the training objects, from
+its own initialisation, and fits its Platt scaling on the calibration split plus the
+training objects it never drew -- objects it never saw, as the validation objects are. The
+validation split (objects held out by the fold) is the same for all. ``out/checkpoint.pt``
+holds all members; ``out/metrics.json`` the ensemble's validation metrics (the mean of the
+members' calibrated probabilities) beside each member's.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regrasp import fileio
+from regrasp.data.dataset import GraspDataset, dataset_roots
+from regrasp.data.splits import load_split
+from regrasp.errors import ConfigError
+from regrasp.model.checkpoint import CHECKPOINT_FILE, load_checkpoint, save_ensemble
+from regrasp.model.checkpoint import model_from_checkpoint as load_model
+from regrasp.train.batching import predict_logits
+from regrasp.train.config import TrainConfig
+from regrasp.train.loop import train
+from regrasp.train.metrics import (
+    accuracy,
+    expected_calibration_error,
+    reliability_diagram,
+    roc_auc,
+    sigmoid,
+)
+
+MEMBER_DIR = "member{}"
+
+
+def train_ensemble(data, out: str | Path, variant: str, preset: str, cfg: TrainConfig,
+                   members: int, folds: int | None = None, fold: int | None = None,
+                   progress: bool = True) -> dict[str, Any]:  # fmt: skip
+    """Train (or finish) ``members`` members, combine them, measure the ensemble."""
+    if members < 2:
+        raise ConfigError("ensemble", f"must be at least 2 members, got {members}")
+    roots, out = dataset_roots(data), Path(out)
+    runs = []
+    for i in range(members):
+        run_dir = out / MEMBER_DIR.format(i)
+        done = run_dir / "metrics.json"
+        if done.is_file():
+            runs.append(json.loads(done.read_text()))
+            continue
+        runs.append(train(roots, run_dir, variant, preset, replace(cfg, bootstrap=i), folds,
+                          fold, resume=(run_dir / CHECKPOINT_FILE).exists(),
+                          progress=progress))  # fmt: skip
+    paths = [out / MEMBER_DIR.format(i) / CHECKPOINT_FILE for i in range(members)]
+    save_ensemble(out / CHECKPOINT_FILE, paths, extra={"folds": folds, "fold": fold})
+    metrics = ensemble_metrics(out, roots, cfg)
+    metrics.update(members=members, variant=variant, preset=preset, folds=folds, fold=fold,
+                   member_metrics=runs)  # fmt: skip
+    fileio.write_text(out / "metrics.json", json.dumps(metrics, indent=2, default=float))
+    fileio.write_text(out / "config.json", json.dumps(
+        {"variant": variant, "preset": preset, "data": [str(r) for r in roots], "folds": folds,
+         "fold": fold, "ensemble": members, "train": asdict(cfg)}, indent=2))  # fmt: skip
+    return metrics
+
+
+def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str, Any]:
+    """Validation metrics of the ensemble in ``out`` on its members' shared validation
+    split, and a reliability diagram (those are objects none of them saw with folds)."""
+    ensemble = load_model(load_checkpoint(out))
+    val = load_split(out / MEMBER_DIR.format(0), "val", GraspDataset(roots, cfg.kinds,
+                                                                     label=cfg.label))  # fmt: skip
+    probs, raw = [], []
+    for member in ensemble.members:
+        logits, labels = predict_logits(member, val)
+        a, b = (float(v) for v in member.platt)
+        probs.append(sigmoid(a * logits + b))
+        raw.append(sigmoid(logits))
+    p, p_raw = np.mean(probs, axis=0), np.mean(raw, axis=0)
+    reliability_diagram(labels, p_raw, p, out / "reliability.png")
+    return {
+        "val_accuracy": accuracy(p, labels),
+        "val_auc": roc_auc(p, labels),
+        "ece_before": expected_calibration_error(p_raw, labels),
+        "ece_after": expected_calibration_error(p, labels),
+        "member_spread_mean": float(np.std(probs, axis=0).mean()),
+        "chance": float(max(labels.mean(), 1 - labels.mean())),
+        "n_val": len(labels),
+    }

@@ -1,0 +1,170 @@
+"""Ensembles: bootstrap of the training objects, out-of-bag calibration, one checkpoint
+scored together; object-disjoint calibration splits; the pessimistic objective and CEM's
+trust region."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from fos_layout import write_fos_folder
+from regrasp import fields as F
+from regrasp.cli.main import main
+from regrasp.collect.fos import import_fos, scan_sources
+from regrasp.data.dataset import GraspDataset
+from regrasp.data.splits import bootstrap_member, split_rows
+from regrasp.model.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
+from regrasp.model.ensemble import Ensemble
+from regrasp.plan.actions import paper_ranges
+from regrasp.plan.objectives import choose
+from regrasp.plan.scoring import FastScorer
+from regrasp.plan.search import CEMSearch, RandomSearch
+from regrasp.train.config import TRAIN_PRESETS
+from regrasp.train.ensemble import train_ensemble
+
+
+@pytest.fixture(scope="module")
+def many_objects(tmp_path_factory):
+    """Ten objects, three imported grasps each (tiny images): a dataset for the splits."""
+    root = tmp_path_factory.mktemp("objects")
+    names = [f"thing{i}" for i in range(10)]
+    write_fos_folder(root / "src", names, per_object=3, files=1, kinect_hw=(27, 48),
+                     gelsight_hw=(24, 32))  # fmt: skip
+    cfg = scan_sources(root / "src", (16, 16), (12, 16))
+    import_fos(root / "src", root / "d", cfg, progress=False)
+    return GraspDataset(root / "d")
+
+
+def test_calibration_on_objects_holds_whole_objects_out(many_objects):
+    ds = many_objects
+    masks = split_rows(ds, 0, 0.2, 0.1, folds=5, fold=0, calibrate_on="objects")
+    objects = {k: set(ds.object_names[m]) for k, m in masks.items()}
+    assert len(objects["calib"]) == 2  # 20% of the 8 objects left after the fold's 2
+    assert not objects["calib"] & objects["train"] and not objects["calib"] & objects["val"]
+    by_trials = split_rows(ds, 0, 0.2, 0.1, folds=5, fold=0)
+    assert set(ds.object_names[by_trials["calib"]]) & set(ds.object_names[by_trials["train"]])
+    with pytest.raises(ValueError, match="calibrate_on must be one of"):
+        split_rows(ds, 0, 0.2, 0.1, calibrate_on="objcts")
+
+
+def test_bootstrap_members_train_on_drawn_objects_and_calibrate_on_the_rest(many_objects):
+    ds = many_objects
+    masks = split_rows(ds, 0, 0.1, 0.1, folds=5, fold=0)
+    train_objects = set(ds.object_names[masks["train"]])
+    draws = []
+    for member in range(4):
+        rows, m = bootstrap_member(ds, masks, 0, member)
+        drawn = ds.object_names[rows]
+        assert set(drawn) <= train_objects and np.all(masks["train"][rows])
+        per_object = {
+            o: int((masks["train"] & (ds.object_names == o)).sum()) for o in train_objects
+        }
+        counts = {o: int((drawn == o).sum()) // per_object[o] for o in set(drawn)}
+        assert all((drawn == o).sum() % per_object[o] == 0 for o in set(drawn))  # whole objects
+        assert sum(counts.values()) == len(train_objects)  # as many draws as objects
+        out_of_bag = train_objects - set(drawn)
+        assert set(ds.object_names[m["calib"]]) >= out_of_bag and not out_of_bag & set(drawn)
+        assert np.array_equal(m["val"], masks["val"])  # the same held-out objects for all
+        draws.append(tuple(sorted(counts.items())))
+        again, _ = bootstrap_member(ds, masks, 0, member)
+        assert np.array_equal(rows, again)
+    assert len(set(draws)) > 1
+
+
+@pytest.fixture(scope="module")
+def ensemble_dir(small_dataset, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ensemble") / "e"
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3)
+    train_ensemble(small_dataset, out, "tactile_vision", "tiny", cfg, 2, progress=False)
+    return out
+
+
+def test_an_ensemble_checkpoint_scores_all_members_at_once(ensemble_dir, small_dataset):
+    ensemble = model_from_checkpoint(load_checkpoint(ensemble_dir))
+    assert isinstance(ensemble, Ensemble) and len(ensemble) == 2
+    a, b = (model_from_checkpoint(load_checkpoint(ensemble_dir / f"member{i}")) for i in (0, 1))
+    item = GraspDataset(small_dataset)[0]
+    vectors = np.random.default_rng(0).normal(size=(50, 12)).astype(np.float32)
+    members = FastScorer(ensemble).member_probabilities(item, vectors)
+    assert members.shape == (2, 50)
+    np.testing.assert_allclose(members[0], FastScorer(a).probabilities(item, vectors), atol=1e-6)
+    np.testing.assert_allclose(members[1], FastScorer(b).probabilities(item, vectors), atol=1e-6)
+    differ = [not torch.equal(x, y) for x, y in zip(a.parameters(), b.parameters(), strict=True)]
+    assert all(differ)  # each its own initialisation and data
+    np.testing.assert_allclose(FastScorer(ensemble).probabilities(item, vectors),
+                               members.mean(0), atol=1e-6)  # fmt: skip
+    assert FastScorer(a).member_probabilities(item, vectors).shape == (1, 50)
+    metrics = json.loads((ensemble_dir / "metrics.json").read_text())
+    assert metrics["members"] == 2 and 0 <= metrics["ece_after"] <= 1
+    assert (ensemble_dir / "reliability.png").is_file()
+
+
+def test_a_finished_ensemble_is_not_retrained(ensemble_dir, small_dataset):
+    before = [(ensemble_dir / f"member{i}" / "checkpoint.pt").stat().st_mtime_ns for i in (0, 1)]
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3)
+    train_ensemble(small_dataset, ensemble_dir, "tactile_vision", "tiny", cfg, 2, progress=False)
+    after = [(ensemble_dir / f"member{i}" / "checkpoint.pt").stat().st_mtime_ns for i in (0, 1)]
+    assert before == after
+
+
+def test_single_model_uses_refuse_an_ensemble(ensemble_dir, tmp_path, capsys):
+    from regrasp.model.checkpoint import single_model
+
+    with pytest.raises(CheckpointError, match="an ensemble; the analyses takes one model"):
+        single_model(load_checkpoint(ensemble_dir), "the analyses")
+    assert main(["train", "x", "--ensemble", "1", "--out", str(tmp_path / "o")]) == 2
+    assert "--ensemble must be at least 2 members" in capsys.readouterr().err
+
+
+def test_the_pessimistic_objective_prefers_what_the_members_agree_on():
+    cands = np.zeros((3, 5))
+    members = np.array([[0.99, 0.76, 0.5], [0.61, 0.74, 0.5]])  # 0: mean 0.80, disputed
+    assert choose("max_success", members, cands) == 0
+    assert choose("pessimistic", members, cands, kappa=1.0) == 1  # 0.75 - 0.01 > 0.80 - 0.19
+    assert choose("pessimistic", members, cands, kappa=0.0) == choose("max_success", members,
+                                                                        cands)  # fmt: skip
+    one = np.array([0.2, 0.9, 0.5])
+    assert choose("pessimistic", one, cands) == 1  # one model: its probabilities
+
+
+def test_random_search_reports_the_members_mean_and_spread():
+    def score(c):
+        return np.stack([np.full(len(c), 0.6), np.full(len(c), 0.8)])
+
+    d = RandomSearch(n_random=20, n_force_sweep=0, objective="pessimistic").plan(
+        score, np.random.default_rng(0)
+    )
+    assert d.probability == pytest.approx(0.7) and d.spread == pytest.approx(0.1)
+
+
+def test_cem_trust_region_starts_at_the_current_grasp():
+    ranges = paper_ranges()
+    seen = []
+
+    def score(c):
+        seen.append(c.copy())
+        return -np.abs(c[:, 4] - 20.0)  # prefers 20 N
+
+    current = np.array([0.0, 0.0, 0.0, 0.0, 8.0])
+    d = CEMSearch(ranges=ranges, trust_region=0.1).plan(score, np.random.default_rng(0), current)
+    first = seen[0]
+    half = (ranges.high - ranges.low) / 2
+    assert np.allclose(first.mean(0), current, atol=0.3 * half)
+    assert np.all(first.std(0) <= 0.15 * half)
+    wide = []
+    CEMSearch(ranges=ranges).plan(lambda c: wide.append(c) or -np.abs(c[:, 4] - 20.0),
+                                  np.random.default_rng(0), current)  # fmt: skip
+    assert wide[0][:, 4].std() > 3 * first[:, 4].std()
+    assert d.evaluations == 4 * 500
+    with pytest.raises(ValueError, match="trust_region must be within"):
+        CEMSearch(trust_region=2.0)
+    with pytest.raises(ValueError, match="objective of the CEM search"):
+        CEMSearch(objective="min_force")
+
+
+def test_the_data_has_what_training_needs(many_objects):
+    assert not many_objects.has_actions() and F.LABEL == "label"

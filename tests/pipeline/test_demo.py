@@ -81,4 +81,9 @@ def test_rerun_keeps_finished_stages_and_refuses_another_scale(demo_run):
         run_demo(out, replace(TOY, eval_trials=2), progress=False, log=logs.append)
     with pytest.raises(ValueError, match="scale must be one of"):
         run_demo(out, "huge")
-    assert set(SCALES) == {"small", "paper"}
+    assert set(SCALES) == {"small", "paper", "paper-cpu"}
+    # the paper's sizes on two cores: its data, schedule, objects and rounds, the cpu network
+    cpu, paper = SCALES["paper-cpu"], SCALES["paper"]
+    assert cpu.preset == "cpu" and cpu.iterations == 9000
+    assert replace(cpu, name="paper", preset="paper", iterations=None,
+                   no_pose_iterations=None) == paper  # fmt: skip

@@ -1,5 +1,5 @@
-"""`regrasp demo [--out DIR] [--scale small|paper]`: collect, train, calibrate, evaluate,
-analyse, record and report, in one run folder."""
+"""`regrasp demo [--out DIR] [--scale small|paper|paper-cpu]`: collect, train, calibrate,
+evaluate, analyse, record and report, in one run folder."""
 
 from __future__ import annotations
 

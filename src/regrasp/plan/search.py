@@ -45,6 +45,8 @@ class RandomSearch:
 
     def plan(self, score: ScoreFn, rng: np.random.Generator,
              current: np.ndarray | None = None) -> Decision:  # fmt: skip
+        """The objective's choice among fresh candidates (``current``: unused, the whole
+        range is sampled as in the paper)."""
         cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges)
         p = score(cands)
         kwargs = {"min_force": {"threshold": self.threshold},

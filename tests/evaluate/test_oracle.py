@@ -79,3 +79,20 @@ def test_run_resumes_and_refuses_other_settings(tmp_path, test_objects, tiny_mod
         assert (out / name).is_file()
     with pytest.raises(ValueError, match="other settings"):
         run_oracle(sets, OracleConfig(starts=1, actions=3), out, progress=False)
+
+
+def test_a_run_from_before_the_planner_options_resumes(tmp_path, test_objects):
+    """An oracle_config.json without the planner's keys (written before they existed) is the
+    default planner's; another planner is refused."""
+    from regrasp.evaluate.oracle import CONFIG_FILE, _prepare
+
+    sets = {"t": test_objects.subset(["cup"])}
+    out = tmp_path / "o"
+    _prepare(out, sets, OracleConfig(starts=1, actions=2))
+    saved = json.loads((out / CONFIG_FILE).read_text())
+    for key in ("objective", "search", "kappa", "trust_region"):
+        del saved["config"][key]
+    (out / CONFIG_FILE).write_text(json.dumps(saved))
+    _prepare(out, sets, OracleConfig(starts=3, actions=2))
+    with pytest.raises(ValueError, match="other settings"):
+        _prepare(out, sets, OracleConfig(starts=1, actions=2, objective="pessimistic"))

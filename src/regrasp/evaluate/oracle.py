@@ -152,7 +152,11 @@ def _prepare(out: Path, sets: dict, cfg: OracleConfig) -> None:
     path = out / CONFIG_FILE
     (out / PARTS).mkdir(parents=True, exist_ok=True)
     if path.exists():
-        if json.loads(path.read_text()) != json.loads(json.dumps(meta)):
+        old = json.loads(path.read_text())
+        # a run made before a setting existed ran with its default
+        defaults = {k: v for k, v in OracleConfig().to_dict().items() if k != "starts"}
+        old["config"] = {**defaults, **old.get("config", {})}
+        if old != json.loads(json.dumps(meta)):
             raise RegraspError(f"{out} holds an oracle run with other settings or objects; "
                                "use the same ones (more starts may be added) or a new "
                                "folder")  # fmt: skip

@@ -62,3 +62,38 @@ def test_random_baseline_regrasps_until_the_classifier_agrees(world, p_stable, r
     ep = run_episode(world, policy, "cup", np.random.default_rng(4), max_regrasps=10)
     # the first close is attempt 1; then lift the grasp at once, or after attempt 4
     assert ep.regrasps == regrasps and all(f > 0 for f in calls)
+
+
+@pytest.mark.parametrize("keep_p, best_p, margin, kept", [
+    (0.60, 0.62, 0.05, True),   # no regrasp beats keeping by more than the margin
+    (0.60, 0.62, 0.00, False),  # one does
+    (0.70, 0.62, 0.00, True),
+])  # fmt: skip
+def test_keep_unless_better_lifts_a_closed_grasp_no_regrasp_beats(keep_p, best_p, margin, kept):
+    from regrasp import fields as F
+
+    policy = LearnedPolicy(_model(), RandomSearch(n_random=50, n_force_sweep=0),
+                           lift_rule="keep_unless_better", lift_margin=margin)  # fmt: skip
+
+    def fake_score_fn(observation, members=False):
+        def score(c):
+            keep = np.all(c[:, :4] == 0, axis=1) & (c[:, 4] == 12.0)
+            return np.where(keep, keep_p, best_p)[None, :]
+
+        return score
+
+    policy.score_fn = fake_score_fn
+    closed = {F.FORCE: np.array([12.0], dtype=np.float32)}
+    action = policy.act(closed, np.random.default_rng(0))
+    assert action.keep_grasp is kept and (action.lift or not kept)
+    if kept:
+        assert not action.motion.any() and action.force_n == 12.0
+        assert action.predicted_success == pytest.approx(keep_p)
+    # open fingers: nothing to keep, the planner's regrasp closes them
+    opened = policy.act({F.FORCE: np.array([0.0], dtype=np.float32)}, np.random.default_rng(0))
+    assert not opened.keep_grasp
+    paper = LearnedPolicy(_model(), RandomSearch(n_random=50, n_force_sweep=0))
+    paper.score_fn = fake_score_fn
+    assert not paper.act(closed, np.random.default_rng(0)).keep_grasp
+    with pytest.raises(ValueError, match="lift_rule must be one of"):
+        LearnedPolicy(_model(), lift_rule="sometimes")

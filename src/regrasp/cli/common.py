@@ -47,3 +47,14 @@ def add_planner_options(parser) -> None:
     parser.add_argument("--trust-region", type=float, default=0.0,
                         help="cem: start at the current grasp with this fraction of each "
                              "range as the spread (0: the whole range)")  # fmt: skip
+
+
+def add_lift_options(parser) -> None:
+    """--lift-rule, --lift-margin (``policy.learned.LearnedPolicy``)."""
+    from regrasp.policy.base import LIFT_RULES
+
+    parser.add_argument("--lift-rule", default="threshold", choices=LIFT_RULES,
+                        help="keep_unless_better: also lift a closed grasp as it is when no "
+                             "regrasp is predicted better by more than --lift-margin")  # fmt: skip
+    parser.add_argument("--lift-margin", type=float, default=0.0,
+                        help="in the planner's objective (0)")  # fmt: skip

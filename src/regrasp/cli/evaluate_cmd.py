@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from regrasp.cli.common import add_force, add_planner_options, claim
+from regrasp.cli.common import add_force, add_lift_options, add_planner_options, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRECISIONS
 from regrasp.policy.build import POLICIES
@@ -17,6 +17,7 @@ def add_policy_arguments(p, required: bool = False) -> None:
                    choices=POLICIES)  # fmt: skip
     p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
     add_planner_options(p)
+    add_lift_options(p)
     p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
     p.add_argument(
         "--touch-first",
@@ -33,7 +34,7 @@ def policy_from_args(args):
 
     return build_policy(args.policy, args.checkpoint, args.objective, args.search,
                         args.threshold, args.touch_first, args.precision, args.kappa,
-                        args.trust_region)  # fmt: skip
+                        args.trust_region, args.lift_rule, args.lift_margin)  # fmt: skip
 
 
 def add_parser(sub) -> None:

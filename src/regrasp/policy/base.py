@@ -7,6 +7,11 @@ from typing import Protocol
 
 import numpy as np
 
+# When a learned policy lifts (``policy.learned.LearnedPolicy.lift_rule``): the paper's
+# calibrated-probability threshold, or also when no regrasp is predicted to beat keeping a
+# closed grasp.
+LIFT_RULES = ("threshold", "keep_unless_better")
+
 
 @dataclass(frozen=True)
 class Action:

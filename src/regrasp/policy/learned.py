@@ -13,11 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from regrasp import fields as F
+from regrasp.errors import ConfigError
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.actions import action_vectors
+from regrasp.plan.objectives import pessimistic_value
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
-from regrasp.policy.base import Action
+from regrasp.policy.base import LIFT_RULES, Action
 from regrasp.sim.config import SimConfig
 from regrasp.sim.cylinder import fitted_cylinder
 from regrasp.sim.episode import first_grasp_pose
@@ -34,8 +36,16 @@ class LearnedPolicy:
     touch_first: bool = False
     sim: SimConfig = field(default_factory=SimConfig)  # the world the model was trained in
     precision: str = "auto"  # of the candidate scoring (regrasp.model.config.PRECISIONS)
+    # Not the paper's: with "keep_unless_better" a closed grasp is also lifted as it is when
+    # no regrasp is predicted to beat keeping it by more than ``lift_margin`` (in the
+    # planner's objective: mean - kappa x std for the pessimistic one), a lift rule for
+    # calibrated models that are never 90% sure. "threshold": the paper's rule alone.
+    lift_rule: str = "threshold"
+    lift_margin: float = 0.0
 
     def __post_init__(self) -> None:
+        if self.lift_rule not in LIFT_RULES:
+            raise ConfigError("lift_rule", f"must be one of {LIFT_RULES}, got {self.lift_rule!r}")
         self.scorer = FastScorer(self.model, precision=self.precision)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
@@ -66,9 +76,17 @@ class LearnedPolicy:
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
-        decision = self.search.plan(self.score_fn(observation, members=True), rng, current)
+        score = self.score_fn(observation, members=True)
+        decision = self.search.plan(score, rng, current)
+        closed = float(observation[F.FORCE][0]) > 0.0
+        if self.lift_rule == "keep_unless_better" and closed:
+            kappa = self.search.kappa if self.search.objective == "pessimistic" else 0.0
+            keep = score(current[None])
+            best = decision.probability - kappa * decision.spread
+            if pessimistic_value(keep, kappa)[0] >= best - self.lift_margin:
+                return Action(np.zeros(4), current[4], True, float(keep.mean()), keep_grasp=True)
         a = decision.action
         lift = decision.probability > self.threshold
-        if self.touch_first and float(observation[F.FORCE][0]) <= 0.0:
+        if self.touch_first and not closed:
             lift = False
         return Action(a[:4].copy(), float(a[4]), lift, decision.probability)

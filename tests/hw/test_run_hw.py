@@ -65,6 +65,11 @@ def test_dry_run_drives_the_learned_policy(tmp_path, tiny_model, capsys):
     forces = [struct.unpack("<f", bytes.fromhex(line.split("[")[1].rstrip("]"))[6:10])[0]
               for line in printed.splitlines() if "set_force_limit" in line]  # fmt: skip
     assert all(W.FORCE_N[0] <= f <= W.FORCE_N[1] for f in forces)
+    # run again into the folder: its episodes are kept and added to
+    assert main(["run-hw", config, "--out", str(out), "--dry-run", "--episodes", "1"]) == 0
+    lines = (out / "episodes.jsonl").read_text().splitlines()
+    assert [json.loads(line)["episode"] for line in lines] == [0, 1, 2]
+    assert json.loads((out / "summary.json").read_text())["episodes"] == 3
 
 
 def test_bad_hardware_configs_are_one_line(tmp_path, tiny_model, capsys):

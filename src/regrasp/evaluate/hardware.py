@@ -4,7 +4,9 @@ connection with a printout of the commands it would send (the driver still encod
 the arm with a printout of its motions; the sensors then read their recorded frames.
 
 Each episode is appended to ``out/episodes.jsonl`` as it ends, so an interrupted session
-keeps what it did; ``out/summary.json`` has the success rate with its Wilson interval.
+keeps what it did and a session run again into the folder adds to it; ``out/summary.json``
+has the success rate of all its episodes (real ones, or dry ones for a dry run) with its
+Wilson interval.
 """
 
 from __future__ import annotations
@@ -90,23 +92,27 @@ def run_hw(cfg: HardwareConfig, out: str | Path, dry_run: bool = False,
     fileio.write_text(out / "hardware_config.json",
                       json.dumps({"dry_run": dry_run, **cfg.to_dict()}, indent=2))  # fmt: skip
     rng = np.random.default_rng(cfg.seed)
-    results = []
+    log_path = out / EPISODES_FILE  # a folder run again keeps its episodes and adds to them
+    results = [json.loads(line) for line in log_path.read_text().splitlines()
+               if line.strip()] if log_path.is_file() else []  # fmt: skip
+    first = len(results)
     try:
         if cfg.gripper.home:
             robot.gripper.home()
-        for i in range(episodes or cfg.episodes):
+        for i in range(first, first + (episodes or cfg.episodes)):
             if confirm is not None:
                 confirm(i)
             robot.open()  # the simulated gripper starts each episode open
             episode = run_placed(robot, policy, rng, cfg.max_regrasps).to_dict()
             results.append({"episode": i, "dry_run": dry_run, **episode})
-            with open(out / EPISODES_FILE, "a") as fh:
+            with open(log_path, "a") as fh:
                 fh.write(json.dumps(results[-1]) + "\n")
             log(f"episode {i}: {'held' if episode['success'] else 'dropped'} after "
                 f"{episode['regrasps']} regrasps, {episode['force_n']:.1f} N")  # fmt: skip
     finally:
         robot.gripper.close()
-    k, n = sum(r["success"] for r in results), len(results)
+    same = [r for r in results if r.get("dry_run") == dry_run]  # a dry run's are not counted
+    k, n = sum(r["success"] for r in same), len(same)
     summary = {"episodes": n, "successes": k, "success_rate": k / n,
                "ci95": list(wilson_interval(k, n)), "dry_run": dry_run,
                F.OBJECT_NAME: cfg.object_name}  # fmt: skip

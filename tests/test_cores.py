@@ -41,17 +41,20 @@ def _spin_until(stop: float) -> None:
 
 
 def test_another_busy_process_is_seen_and_this_ones_own_work_is_not():
+    """Measured against what the machine's other processes already keep busy (a test run
+    beside other work sees that load too)."""
+    baseline = cores.busy_elsewhere(0.8)
     spin = "import time\nt = time.time()\nwhile time.time() - t < 3: pass\n"
     other = subprocess.Popen([sys.executable, "-c", spin])
     try:
         time.sleep(0.3)
-        assert cores.busy_elsewhere(0.8) > 0.6
+        assert cores.busy_elsewhere(0.8) > baseline + 0.6
     finally:
         other.kill()
         other.wait()
     worker = threading.Thread(target=_spin_until, args=(time.time() + 1.2,))
     worker.start()
-    try:
-        assert cores.busy_elsewhere(0.8) < 0.4  # this process's own thread is not "elsewhere"
+    try:  # this process's own thread is not "elsewhere"
+        assert cores.busy_elsewhere(0.8) < baseline + 0.4
     finally:
         worker.join()

@@ -98,6 +98,25 @@ def test_unreachable_or_silent_grippers():
         g.width_mm()
     g.transport.close()
     fake.close()
+    gone = FakeWSG50()
+    g = W.WSG50.connect("127.0.0.1", gone.port, timeout_s=1.0)
+    g.home()
+    real = g.transport.sock
+
+    class Reset:  # what the socket does when the gripper resets the connection
+        def sendall(self, data):
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def recv(self, n):
+            raise ConnectionResetError(104, "Connection reset by peer")
+
+    g.transport.sock = Reset()
+    with pytest.raises(W.GripperError, match="cannot send"):
+        g.width_mm()
+    with pytest.raises(W.GripperError, match="connection lost"):
+        W.read_message(g.transport)
+    real.close()
+    gone.close()
 
 
 def test_the_dry_run_prints_what_it_would_send():

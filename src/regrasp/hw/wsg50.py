@@ -105,7 +105,10 @@ class TcpTransport:
         self.where = f"{host}:{port}"
 
     def send(self, data: bytes) -> None:
-        self.sock.sendall(data)
+        try:
+            self.sock.sendall(data)
+        except OSError as exc:  # reset, broken pipe: the gripper went away
+            raise GripperError(f"WSG-50 at {self.where}: cannot send ({exc})") from exc
 
     def receive(self, n: int) -> bytes:
         out = b""
@@ -114,6 +117,8 @@ class TcpTransport:
                 chunk = self.sock.recv(n - len(out))
             except TimeoutError as exc:
                 raise GripperError(f"WSG-50 at {self.where}: no answer in time") from exc
+            except OSError as exc:
+                raise GripperError(f"WSG-50 at {self.where}: connection lost ({exc})") from exc
             if not chunk:
                 raise GripperError(f"WSG-50 at {self.where}: connection closed")
             out += chunk
@@ -228,9 +233,12 @@ class WSG50:
         self.command(ACK_FAULT, b"ack")
 
     def close(self) -> None:
-        """Announce the disconnect, then close the connection."""
+        """Announce the disconnect, then close the connection (a gripper already gone is
+        not an error here: the error that lost it was reported)."""
         try:
             self.command(DISCONNECT)
+        except GripperError:
+            pass
         finally:
             self.transport.close()
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,20 +32,16 @@ from regrasp.hw.config import HardwareConfig
 from regrasp.hw.robot import DryRunArm, Robot
 from regrasp.hw.wsg50 import WSG50, DryRunTransport
 from regrasp.policy.build import build_policy
-from regrasp.sim.config import SimConfig, WorkspaceConfig
+from regrasp.sim.config import SimConfig, WorkspaceConfig, config_from_dict
 
 EPISODES_FILE, SUMMARY_FILE = "episodes.jsonl", "summary.json"
 
 
 def robot_world(sim: SimConfig, cfg: HardwareConfig) -> SimConfig:
-    """The policy's world with the real workspace (the YAML's ``workspace`` overrides)."""
-    known = set(WorkspaceConfig.__dataclass_fields__)
-    unknown = sorted(set(cfg.workspace) - known)
-    if unknown:
-        raise ConfigError("workspace", f"has unknown key {unknown[0]!r} (known: "
-                          f"{', '.join(sorted(known))})")  # fmt: skip
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg.workspace.items()}
-    return replace(sim, workspace=replace(sim.workspace, **values))
+    """The policy's world with the real workspace (the YAML's ``workspace`` overrides, read
+    as any config: ``sim.config.config_from_dict``, unknown keys refused)."""
+    workspace = config_from_dict(WorkspaceConfig, {**asdict(sim.workspace), **cfg.workspace})
+    return replace(sim, workspace=workspace)
 
 
 def build_robot(cfg: HardwareConfig, sim: SimConfig, dry_run: bool,

@@ -23,7 +23,7 @@ from regrasp.data.splits import load_split
 from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import CHECKPOINT_FILE, load_checkpoint, save_ensemble
 from regrasp.model.checkpoint import model_from_checkpoint as load_model
-from regrasp.train.batching import predict_logits
+from regrasp.train.batching import maybe_cached, predict_logits
 from regrasp.train.config import TrainConfig
 from regrasp.train.loop import train
 from regrasp.train.metrics import (
@@ -72,6 +72,7 @@ def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str
     ensemble = load_model(load_checkpoint(out))
     val = load_split(out / MEMBER_DIR.format(0), "val", GraspDataset(roots, cfg.kinds,
                                                                      label=cfg.label))  # fmt: skip
+    val = maybe_cached(val, cfg.cache_mib, 0)[0]  # decoded once for all members when it fits
     probs, raw = [], []
     for member in ensemble.members:
         logits, labels = predict_logits(member, val)

@@ -14,7 +14,13 @@ import pytest
 from tests.conftest import TEST_OBJECTS
 
 from regrasp import fileio
-from regrasp.cli.main import EXIT_ENVIRONMENT, EXIT_INPUT, EXIT_INTERRUPTED, main
+from regrasp.cli.main import (
+    EXIT_ENVIRONMENT,
+    EXIT_INPUT,
+    EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
+    main,
+)
 from regrasp.data.shards import list_shards, read_index
 from regrasp.errors import RegraspError
 
@@ -154,6 +160,53 @@ def test_sigint_stops_a_collection_with_workers_cleanly(tmp_path):
     lines = [line for line in err.splitlines() if line.strip()]
     assert lines == ["regrasp collect: interrupted; finished shards are kept; the same command "
                      "resumes"], err  # fmt: skip
+    for shard in list_shards(out):
+        read_index(shard)
+
+
+def _running_in_group(pgid: int) -> list[int]:
+    """Processes of process group ``pgid`` that still run (zombies excluded: a container's
+    init may never reap them), from /proc."""
+    running = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # ended while we looked
+        if int(fields[2]) == pgid and fields[0] not in "ZX":
+            running.append(int(stat.parent.name))
+    return running
+
+
+def test_sigterm_to_a_collection_stops_its_workers_too(tmp_path):
+    """`kill PID` (SIGTERM to the parent alone, as `timeout` or a scheduler's time limit
+    sends it) of `regrasp collect --workers 2`: one line, status 143, and no worker process
+    left running (Python's default for SIGTERM ends the parent and orphans its workers)."""
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "ds"
+    cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
+           "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if out.is_dir() and len(list_shards(out)) >= 2:  # the workers are running
+            break
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == EXIT_TERMINATED, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert lines == ["regrasp collect: terminated; finished shards are kept; the same command "
+                     "resumes"], err  # fmt: skip
+    deadline = time.time() + 20
+    while (alive := _running_in_group(proc.pid)) and time.time() < deadline:
+        time.sleep(0.2)
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"worker processes {alive} outlived the collection"
     for shard in list_shards(out):
         read_index(shard)
 

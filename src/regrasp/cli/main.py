@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import errno
 import os
+import signal
 import sys
+import threading
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
 from regrasp import fileio
@@ -71,7 +73,19 @@ def _flag(parser: argparse.ArgumentParser, command: str, param: str) -> str:
 
 
 # Exit statuses: 2 bad input, 3 the environment (disk, permissions), 130 interrupted.
-EXIT_INPUT, EXIT_ENVIRONMENT, EXIT_INTERRUPTED = 2, 3, 130
+EXIT_INPUT, EXIT_ENVIRONMENT, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 3, 130, 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, ``timeout``, a scheduler's time limit): the command stops as Ctrl-C
+    stops it, its worker processes with it (the default action ends this process alone and
+    leaves the workers running)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 ENVIRONMENT_ERRNOS = {
     errno.ENOSPC: "no space left on device",
     errno.EDQUOT: "disk quota exceeded",
@@ -92,16 +106,20 @@ def _environment_message(exc: OSError) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Expected failures (bad input, unusable files; ``RegraspError`` and missing or existing
     files) are reported in one line with exit status 2; a full disk, a missing permission or a
-    read-only file system in one line with status 3; Ctrl-C with 130, each saying what was
-    kept (the command's ``kept``). Anything else is a bug and raises."""
+    read-only file system in one line with status 3; Ctrl-C with 130 and SIGTERM with 143,
+    each saying what was kept (the command's ``kept``). Anything else is a bug and raises."""
     parser = build_parser()
     args = parser.parse_args(argv)
     kept = getattr(args, "kept", "")
     name = f"regrasp {args.command}"
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
     try:
         return _run(args, parser, name, kept)
     finally:
         fileio.drop_unused_claims()  # an --out made for a command that failed before writing
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _run(args, parser, name: str, kept: str) -> int:
@@ -113,9 +131,10 @@ def _run(args, parser, name: str, kept: str) -> int:
               file=sys.stderr)  # fmt: skip
     except (RegraspError, FileNotFoundError, FileExistsError) as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted{f'; {kept}' if kept else ''}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:
+        how = "terminated" if isinstance(exc, Terminated) else "interrupted"
+        print(f"{name}: {how}{f'; {kept}' if kept else ''}", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
     except BrokenPipeError:  # `regrasp dataset info DIR | head -1`: the reader left
         try:  # nothing more reaches the closed pipe, not even the flush at exit
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

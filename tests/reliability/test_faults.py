@@ -148,7 +148,15 @@ def test_sigint_stops_a_collection_with_workers_cleanly(tmp_path):
     out = tmp_path / "ds"
     cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
            "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # A test run started in the background (`make test &`) inherits SIGINT ignored, and so
+    # would the command: give it the default, as a terminal's Ctrl-C finds it.
+    proc = subprocess.Popen(
+        cmd,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
         if out.is_dir() and len(list_shards(out)) >= 2:  # the workers are running

@@ -72,7 +72,8 @@ def _flag(parser: argparse.ArgumentParser, command: str, param: str) -> str:
     return param
 
 
-# Exit statuses: 2 bad input, 3 the environment (disk, permissions), 130 interrupted.
+# Exit statuses: 2 bad input, 3 the environment (disk, permissions), 130 interrupted (Ctrl-C),
+# 143 terminated (SIGTERM).
 EXIT_INPUT, EXIT_ENVIRONMENT, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 3, 130, 143
 
 
@@ -118,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         return _run(args, parser, name, kept)
     finally:
         fileio.drop_unused_claims()  # an --out made for a command that failed before writing
-        if in_main:
+        if in_main and previous is not None:  # None: a handler not set from Python
             signal.signal(signal.SIGTERM, previous)
 
 

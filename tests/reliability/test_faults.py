@@ -138,30 +138,38 @@ def test_ctrl_c_is_one_line_and_exit_130(small_dataset, tmp_path, capsys, monkey
                    "--resume"]  # fmt: skip
 
 
+def _collection_with_workers_running(out: Path) -> subprocess.Popen:
+    """`regrasp collect --workers 2` into ``out`` in a session of its own, returned once two
+    shards are written (its workers are running) or it ended."""
+    import signal
+    import time
+
+    cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
+           "--out", str(out)]  # fmt: skip
+
+    # A test run started in the background (`make test &`) inherits SIGINT ignored, and so
+    # would the command: give it the default, as a terminal's Ctrl-C finds it.
+    def default_sigint() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=default_sigint)  # fmt: skip
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if out.is_dir() and len(list_shards(out)) >= 2:
+            break
+        time.sleep(0.2)
+    return proc
+
+
 def test_sigint_stops_a_collection_with_workers_cleanly(tmp_path):
     """A real Ctrl-C (SIGINT to the process group) of `regrasp collect --workers 2`: one line
     on stderr, status 130, no worker traceback, every finished shard readable."""
     import os
     import signal
-    import time
 
     out = tmp_path / "ds"
-    cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
-           "--out", str(out)]  # fmt: skip
-    # A test run started in the background (`make test &`) inherits SIGINT ignored, and so
-    # would the command: give it the default, as a terminal's Ctrl-C finds it.
-    proc = subprocess.Popen(
-        cmd,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if out.is_dir() and len(list_shards(out)) >= 2:  # the workers are running
-            break
-        time.sleep(0.2)
+    proc = _collection_with_workers_running(out)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_INTERRUPTED, err
@@ -195,14 +203,7 @@ def test_sigterm_to_a_collection_stops_its_workers_too(tmp_path):
     import time
 
     out = tmp_path / "ds"
-    cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
-           "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if out.is_dir() and len(list_shards(out)) >= 2:  # the workers are running
-            break
-        time.sleep(0.2)
+    proc = _collection_with_workers_running(out)
     os.kill(proc.pid, signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_TERMINATED, err

@@ -10,7 +10,13 @@ import torch
 
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
-from regrasp.plan.actions import ActionRanges, action_vectors, paper_ranges, sample_candidates
+from regrasp.plan.actions import (
+    ActionRanges,
+    action_vectors,
+    paper_ranges,
+    sample_candidates,
+    start_support_bounds,
+)
 from regrasp.plan.bench import synthetic_state
 from regrasp.plan.objectives import choose, max_success, min_force
 from regrasp.plan.scoring import FastScorer, naive_probabilities
@@ -113,3 +119,26 @@ def test_min_force_search_on_the_model_picks_less_force():
     strong = RandomSearch().plan(score, np.random.default_rng(3))
     assert gentle.probability > 0.9 and gentle.action[4] < strong.action[4]
     assert gentle.action[4] == pytest.approx(23.0, abs=0.5)  # 0.6 + 0.02 * 15 = 0.9
+
+
+def test_start_support_keeps_the_result_within_one_regrasp_of_the_start():
+    r = paper_ranges()
+    start = np.array([0.10, -0.05, 0.08, 3.0])
+    low, high = start_support_bounds(r, start, start)
+    assert np.allclose(low, r.low) and np.allclose(high, r.high)  # at the start: the range
+    # 1.5 cm to +x and 2 cm down already: only 0.5 cm more +x, no more down; yaw across +-pi
+    pose = start + np.array([0.015, 0.0, -0.02, 0.0])
+    pose[3] = -np.pi + 0.2  # turned pi + 0.2 - 3 = 0.342 rad across +-pi: beyond 17 degrees
+    low, high = start_support_bounds(r, pose, start)
+    assert high[0] == pytest.approx(0.005) and low[0] == pytest.approx(-0.02)
+    assert low[2] == pytest.approx(0.0) and high[2] == pytest.approx(0.02)
+    assert high[3] == pytest.approx(0.0) and low[3] == pytest.approx(-r.max_rotation_rad)
+    assert (low[4], high[4]) == r.force_range_n
+    for rng_seed in range(3):
+        c = sample_candidates(np.random.default_rng(rng_seed), 500, 10, r, (low, high))
+        after = pose[:3] + c[:, :3] - start[:3]
+        assert np.all(np.abs(after[:, [0, 2]]) <= 0.02 + 1e-12)
+        assert np.all(c[:, 3] <= 0.0) and np.all(c[500:, :4] == 0)
+    cem = CEMSearch(iterations=2, population=100).plan(_peaked, np.random.default_rng(0),
+                                                       bounds=(low, high))  # fmt: skip
+    assert np.all(cem.action >= low) and np.all(cem.action <= high)

@@ -50,7 +50,7 @@ def add_planner_options(parser) -> None:
 
 
 def add_lift_options(parser) -> None:
-    """--lift-rule, --lift-margin (``policy.learned.LearnedPolicy``)."""
+    """--lift-rule, --lift-margin, --stay-near-start (``policy.learned.LearnedPolicy``)."""
     from regrasp.policy.base import LIFT_RULES
 
     parser.add_argument("--lift-rule", default="threshold", choices=LIFT_RULES,
@@ -58,3 +58,7 @@ def add_lift_options(parser) -> None:
                              "regrasp is predicted better by more than --lift-margin")  # fmt: skip
     parser.add_argument("--lift-margin", type=float, default=0.0,
                         help="in the planner's objective (0)")  # fmt: skip
+    parser.add_argument("--stay-near-start", action="store_true",
+                        help="learned: every regrasp ends within one regrasp's range of the "
+                             "episode's start pose, where the training data's grasps are "
+                             "(not the paper's)")  # fmt: skip

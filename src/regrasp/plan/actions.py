@@ -13,7 +13,16 @@ from regrasp.errors import ConfigError
 from regrasp.sim.config import ActionRanges
 from regrasp.sim.episode import gripper_frame_motion
 
-__all__ = ["ActionRanges", "action_vectors", "paper_ranges", "sample_candidates"]
+Bounds = tuple[np.ndarray, np.ndarray]  # (low, high) of the 5 action numbers
+
+__all__ = [
+    "Bounds",
+    "ActionRanges",
+    "action_vectors",
+    "paper_ranges",
+    "sample_candidates",
+    "start_support_bounds",
+]
 
 
 def paper_ranges() -> ActionRanges:
@@ -22,14 +31,17 @@ def paper_ranges() -> ActionRanges:
 
 
 def sample_candidates(rng: np.random.Generator, n_random: int = 4900, n_force_sweep: int = 100,
-                      ranges: ActionRanges | None = None) -> np.ndarray:  # fmt: skip
-    """The paper's candidate set: ``n_random`` actions uniform in the ranges, plus
-    ``n_force_sweep`` with zero motion sweeping the force range. (N, 5)."""
+                      ranges: ActionRanges | None = None,
+                      bounds: Bounds | None = None) -> np.ndarray:  # fmt: skip
+    """The paper's candidate set: ``n_random`` actions uniform in the ranges (in ``bounds``,
+    (low, high) 5-vectors inside them, where given), plus ``n_force_sweep`` with zero motion
+    sweeping the force range. (N, 5)."""
     if n_random < 0 or n_force_sweep < 0 or n_random + n_force_sweep == 0:
         raise ConfigError("candidates", f"must be at least one, got n_random={n_random}, "
                                         f"n_force_sweep={n_force_sweep}")  # fmt: skip
     ranges = ranges or paper_ranges()
-    random = rng.uniform(ranges.low, ranges.high, size=(n_random, 5))
+    low, high = (ranges.low, ranges.high) if bounds is None else bounds
+    random = rng.uniform(low, high, size=(n_random, 5))
     sweep = np.zeros((n_force_sweep, 5))
     sweep[:, 4] = np.linspace(*ranges.force_range_n, n_force_sweep) if n_force_sweep else []
     return np.concatenate([random, sweep])
@@ -43,3 +55,18 @@ def action_vectors(candidates: np.ndarray, pose: np.ndarray, force_now_n: float)
     poses = np.broadcast_to(np.asarray(pose, float), (len(c), 4))
     action = np.concatenate([c[:, :4], (c[:, 4] - force_now_n)[:, None]], axis=1)
     return action_vector(action, poses, frame)
+
+
+def start_support_bounds(ranges: ActionRanges, pose: np.ndarray,
+                         start_pose: np.ndarray) -> Bounds:  # fmt: skip
+    """(low, high) of the candidates from the gripper at ``pose`` (x, y, z [m], yaw [rad])
+    whose result stays within one regrasp's range of ``start_pose``: where the training
+    data's grasps are (the first grasp at the start, one regrasp from it), so where the
+    model's success labels reach. Inside the ranges; the force range unchanged. A pose
+    already outside gets the motions that do not take it further out (zero included)."""
+    offset = np.asarray(pose, float) - np.asarray(start_pose, float)
+    offset[3] = (offset[3] + np.pi) % (2 * np.pi) - np.pi
+    low, high = ranges.low.copy(), ranges.high.copy()
+    low[:4] = np.minimum(np.maximum(low[:4], low[:4] - offset), 0.0)
+    high[:4] = np.maximum(np.minimum(high[:4], high[:4] - offset), 0.0)
+    return low, high

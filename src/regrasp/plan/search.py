@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from regrasp.errors import ConfigError
-from regrasp.plan.actions import ActionRanges, paper_ranges, sample_candidates
+from regrasp.plan.actions import ActionRanges, Bounds, paper_ranges, sample_candidates
 from regrasp.plan.objectives import OBJECTIVES, choose, pessimistic_value
 
 ScoreFn = Callable[[np.ndarray], np.ndarray]
@@ -43,11 +43,11 @@ class RandomSearch:
     threshold: float = 0.9  # for min_force
     kappa: float = 1.0  # for pessimistic: mean - kappa * std of an ensemble's members
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator,
-             current: np.ndarray | None = None) -> Decision:  # fmt: skip
+    def plan(self, score: ScoreFn, rng: np.random.Generator, current: np.ndarray | None = None,
+             bounds: Bounds | None = None) -> Decision:  # fmt: skip
         """The objective's choice among fresh candidates (``current``: unused, the whole
-        range is sampled as in the paper)."""
-        cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges)
+        range is sampled as in the paper; ``bounds``: (low, high) inside it, where given)."""
+        cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges, bounds)
         p = score(cands)
         kwargs = {"min_force": {"threshold": self.threshold},
                   "pessimistic": {"kappa": self.kappa}}.get(self.objective, {})  # fmt: skip
@@ -79,15 +79,17 @@ class CEMSearch:
         if not 0.0 <= self.trust_region <= 1.0:
             raise ConfigError("trust_region", f"must be within [0, 1], got {self.trust_region}")
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator,
-             current: np.ndarray | None = None) -> Decision:  # fmt: skip
+    def plan(self, score: ScoreFn, rng: np.random.Generator, current: np.ndarray | None = None,
+             bounds: Bounds | None = None) -> Decision:  # fmt: skip
         """``current``: the no-change action (zero motion, the current force) the trust
-        region starts from (the range's centre when not given)."""
-        lo, hi = self.ranges.low, self.ranges.high
+        region starts from (the range's centre when not given); ``bounds``: (low, high)
+        inside the ranges to search in, where given."""
+        lo, hi = (self.ranges.low, self.ranges.high) if bounds is None else bounds
+        width = self.ranges.high - self.ranges.low  # the spreads are fractions of the ranges
         mean, std = (lo + hi) / 2, (hi - lo) / 2
         if self.trust_region > 0:
             mean = np.clip(mean if current is None else np.asarray(current, float), lo, hi)
-            std = self.trust_region * (hi - lo) / 2
+            std = self.trust_region * width / 2
         n_elite = max(1, int(round(self.elite_fraction * self.population)))
         best, best_value, evaluations = None, -np.inf, 0
         kappa = self.kappa if self.objective == "pessimistic" else 0.0
@@ -102,5 +104,5 @@ class CEMSearch:
                 best = _decision(members, cands, int(order[0]), 0)
             elite = cands[order[:n_elite]]
             mean = elite.mean(axis=0)
-            std = np.maximum(elite.std(axis=0), self.min_std_fraction * (hi - lo))
+            std = np.maximum(elite.std(axis=0), self.min_std_fraction * width)
         return Decision(best.action.copy(), best.probability, evaluations, best.spread)

@@ -15,7 +15,7 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.errors import ConfigError
 from regrasp.model.network import VisuoTactileNet
-from regrasp.plan.actions import action_vectors
+from regrasp.plan.actions import action_vectors, start_support_bounds
 from regrasp.plan.objectives import pessimistic_value
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
@@ -42,11 +42,16 @@ class LearnedPolicy:
     # calibrated models that are never 90% sure. "threshold": the paper's rule alone.
     lift_rule: str = "threshold"
     lift_margin: float = 0.0
+    # Not the paper's: every regrasp's result stays within one regrasp's range of the
+    # episode's start pose (``plan.actions.start_support_bounds``), where the training data's
+    # grasps are; the paper's planner may walk 2 cm further at each regrasp.
+    stay_near_start: bool = False
 
     def __post_init__(self) -> None:
         if self.lift_rule not in LIFT_RULES:
             raise ConfigError("lift_rule", f"must be one of {LIFT_RULES}, got {self.lift_rule!r}")
         self.scorer = FastScorer(self.model, precision=self.precision)
+        self._start_pose: np.ndarray | None = None
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
@@ -74,11 +79,21 @@ class LearnedPolicy:
 
         return score
 
+    def bounds(self, observation: dict, closed: bool):
+        """The candidates' (low, high) for this decision (None: the whole range). The start
+        pose is the pose of the open fingers an episode begins with."""
+        if not self.stay_near_start:
+            return None
+        pose = np.asarray(observation[F.POSE], dtype=float)
+        if not closed or self._start_pose is None:
+            self._start_pose = pose.copy()
+        return start_support_bounds(self.search.ranges, pose, self._start_pose)
+
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
         score = self.score_fn(observation, members=True)
-        decision = self.search.plan(score, rng, current)
         closed = float(observation[F.FORCE][0]) > 0.0
+        decision = self.search.plan(score, rng, current, self.bounds(observation, closed))
         if self.lift_rule == "keep_unless_better" and closed:
             kappa = self.search.kappa if self.search.objective == "pessimistic" else 0.0
             keep = score(current[None])

@@ -123,22 +123,24 @@ def test_min_force_search_on_the_model_picks_less_force():
 
 def test_start_support_keeps_the_result_within_one_regrasp_of_the_start():
     r = paper_ranges()
-    start = np.array([0.10, -0.05, 0.08, 3.0])
-    low, high = start_support_bounds(r, start, start)
+    low, high = start_support_bounds(r, np.zeros(4))
     assert np.allclose(low, r.low) and np.allclose(high, r.high)  # at the start: the range
-    # 1.5 cm to +x and 2 cm down already: only 0.5 cm more +x, no more down; yaw across +-pi
-    pose = start + np.array([0.015, 0.0, -0.02, 0.0])
-    pose[3] = -np.pi + 0.2  # turned pi + 0.2 - 3 = 0.342 rad across +-pi: beyond 17 degrees
-    low, high = start_support_bounds(r, pose, start)
+    # 1.5 cm to +x and 2 cm down already: only 0.5 cm more +x, no more down; a turn of
+    # 2 pi + 0.342 rad is 0.342 rad (beyond 17 degrees): no more positive turn
+    moved = np.array([0.015, 0.0, -0.02, 2 * np.pi + 0.342])
+    low, high = start_support_bounds(r, moved)
     assert high[0] == pytest.approx(0.005) and low[0] == pytest.approx(-0.02)
     assert low[2] == pytest.approx(0.0) and high[2] == pytest.approx(0.02)
     assert high[3] == pytest.approx(0.0) and low[3] == pytest.approx(-r.max_rotation_rad)
     assert (low[4], high[4]) == r.force_range_n
     for rng_seed in range(3):
         c = sample_candidates(np.random.default_rng(rng_seed), 500, 10, r, (low, high))
-        after = pose[:3] + c[:, :3] - start[:3]
+        after = moved[:3] + c[:, :3]
         assert np.all(np.abs(after[:, [0, 2]]) <= 0.02 + 1e-12)
         assert np.all(c[:, 3] <= 0.0) and np.all(c[500:, :4] == 0)
+    # already 3 cm down (outside): it may come back up, not go further down
+    low, high = start_support_bounds(r, np.array([0.0, 0.0, -0.03, 0.0]))
+    assert (low[2], high[2]) == (0.0, pytest.approx(0.02))
     cem = CEMSearch(iterations=2, population=100).plan(_peaked, np.random.default_rng(0),
                                                        bounds=(low, high))  # fmt: skip
     assert np.all(cem.action >= low) and np.all(cem.action <= high)

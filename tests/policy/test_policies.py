@@ -101,25 +101,26 @@ def test_keep_unless_better_lifts_a_closed_grasp_no_regrasp_beats(keep_p, best_p
 
 def test_stay_near_start_stops_the_walk_down_the_paper_planner_makes():
     """A model that always prefers moving down (what the paper-cpu models learned) walks
-    the paper's planner 2 cm lower at every regrasp; near the start it goes down once."""
+    the paper's planner 2 cm lower at every regrasp; near the start it goes down once, also
+    when the measured pose does not follow (pads pressing on the table)."""
     from regrasp import fields as F
 
     def fake_score_fn(observation, members=False):
         return lambda c: (0.5 - 10.0 * c[:, 2])[None, :]  # the lower the better
 
-    def walk(policy, steps=3):
-        pose = np.array([0.0, 0.0, 0.10, 0.0])
-        force = 0.0  # the episode starts with open fingers
+    def walk(policy, steps=4):
+        stuck = np.array([0.0, 0.0, 0.10, 0.0], dtype=np.float32)  # the measured pose
+        force, dz = 0.0, 0.0  # the episode starts with open fingers
         for _ in range(steps):
-            obs = {F.FORCE: np.array([force], dtype=np.float32), F.POSE: pose.astype(np.float32)}
+            obs = {F.FORCE: np.array([force], dtype=np.float32), F.POSE: stuck}
             action = policy.act(obs, np.random.default_rng(0))
-            pose, force = pose + np.append(action.motion[:3], action.motion[3]), action.force_n
-        return pose[2] - 0.10
+            force, dz = action.force_n, dz + action.motion[2]
+        return dz
 
     paper = LearnedPolicy(_model(), RandomSearch(n_random=200, n_force_sweep=0))
     near = LearnedPolicy(_model(), RandomSearch(n_random=200, n_force_sweep=0),
                          stay_near_start=True)  # fmt: skip
     paper.score_fn = near.score_fn = fake_score_fn
-    assert walk(paper) < -0.055  # three regrasps of almost -2 cm
+    assert walk(paper) < -0.075  # four regrasps of almost -2 cm
     assert -0.0201 < walk(near) < -0.019  # one, then no lower
     assert -0.0201 < walk(near) < -0.019  # a new episode starts again from its open fingers

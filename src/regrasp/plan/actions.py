@@ -57,14 +57,14 @@ def action_vectors(candidates: np.ndarray, pose: np.ndarray, force_now_n: float)
     return action_vector(action, poses, frame)
 
 
-def start_support_bounds(ranges: ActionRanges, pose: np.ndarray,
-                         start_pose: np.ndarray) -> Bounds:  # fmt: skip
-    """(low, high) of the candidates from the gripper at ``pose`` (x, y, z [m], yaw [rad])
-    whose result stays within one regrasp's range of ``start_pose``: where the training
-    data's grasps are (the first grasp at the start, one regrasp from it), so where the
-    model's success labels reach. Inside the ranges; the force range unchanged. A pose
-    already outside gets the motions that do not take it further out (zero included)."""
-    offset = np.asarray(pose, float) - np.asarray(start_pose, float)
+def start_support_bounds(ranges: ActionRanges, moved: np.ndarray) -> Bounds:
+    """(low, high) of the candidates for a gripper that has ``moved`` (dx, dy, dz [m], dyaw
+    [rad]) since the episode's start, such that the result stays within one regrasp's range
+    of the start: where the training data's grasps are (the first grasp at the start, one
+    regrasp from it), so where the model's success labels reach. Inside the ranges; the force
+    range unchanged. A gripper already outside gets the motions that do not take it further
+    out (zero included)."""
+    offset = np.asarray(moved, dtype=float).copy()
     offset[3] = (offset[3] + np.pi) % (2 * np.pi) - np.pi
     low, high = ranges.low.copy(), ranges.high.copy()
     low[:4] = np.minimum(np.maximum(low[:4], low[:4] - offset), 0.0)

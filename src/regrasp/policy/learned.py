@@ -51,7 +51,7 @@ class LearnedPolicy:
         if self.lift_rule not in LIFT_RULES:
             raise ConfigError("lift_rule", f"must be one of {LIFT_RULES}, got {self.lift_rule!r}")
         self.scorer = FastScorer(self.model, precision=self.precision)
-        self._start_pose: np.ndarray | None = None
+        self._moved: np.ndarray | None = None  # since the episode's start (stay_near_start)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
@@ -79,21 +79,21 @@ class LearnedPolicy:
 
         return score
 
-    def bounds(self, observation: dict, closed: bool):
-        """The candidates' (low, high) for this decision (None: the whole range). The start
-        pose is the pose of the open fingers an episode begins with."""
+    def bounds(self, closed: bool):
+        """The candidates' (low, high) for this decision (None: the whole range). An episode
+        starts with open fingers; the motions this policy commanded since then are summed
+        (the measured pose lags the commanded one when the pads press on something)."""
         if not self.stay_near_start:
             return None
-        pose = np.asarray(observation[F.POSE], dtype=float)
-        if not closed or self._start_pose is None:
-            self._start_pose = pose.copy()
-        return start_support_bounds(self.search.ranges, pose, self._start_pose)
+        if not closed or self._moved is None:
+            self._moved = np.zeros(4)
+        return start_support_bounds(self.search.ranges, self._moved)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
         score = self.score_fn(observation, members=True)
         closed = float(observation[F.FORCE][0]) > 0.0
-        decision = self.search.plan(score, rng, current, self.bounds(observation, closed))
+        decision = self.search.plan(score, rng, current, self.bounds(closed))
         if self.lift_rule == "keep_unless_better" and closed:
             kappa = self.search.kappa if self.search.objective == "pessimistic" else 0.0
             keep = score(current[None])
@@ -101,6 +101,8 @@ class LearnedPolicy:
             if pessimistic_value(keep, kappa)[0] >= best - self.lift_margin:
                 return Action(np.zeros(4), current[4], True, float(keep.mean()), keep_grasp=True)
         a = decision.action
+        if self._moved is not None:
+            self._moved += a[:4]
         lift = decision.probability > self.threshold
         if self.touch_first and not closed:
             lift = False

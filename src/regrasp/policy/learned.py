@@ -82,7 +82,8 @@ class LearnedPolicy:
     def bounds(self, closed: bool):
         """The candidates' (low, high) for this decision (None: the whole range). An episode
         starts with open fingers; the motions this policy commanded since then are summed
-        (the measured pose lags the commanded one when the pads press on something)."""
+        (the measured pose lags the commanded one when the pads press on something; a motion
+        the workspace cuts short counts in full, which errs towards the start)."""
         if not self.stay_near_start:
             return None
         if not closed or self._moved is None:

@@ -61,8 +61,8 @@ SCALES: dict[str, DemoScale] = {
                        no_pose_iterations=None, folds=5, easy_objects=None, hard_objects=None,
                        eval_trials=10, min_force_trials=100, on_policy_trials=8468),
     # The paper's data sizes and schedule (9,000 iterations of batch 16) with the cpu preset:
-    # two CPU cores. Run in part (collection, training, Table 2: about an hour; README, "The
-    # end-to-end demo"); every stage resumes where it stopped.
+    # two CPU cores. Run to the end over two sessions (about 2.6 h; README, "The end-to-end
+    # demo"); every stage resumes where it stopped.
     "paper-cpu": DemoScale(name="paper-cpu", train_trials=6450, preset="cpu",
                            iterations=9000, no_pose_iterations=9000, folds=5,
                            easy_objects=None, hard_objects=None, eval_trials=10,

@@ -5,8 +5,11 @@ Each ends in one line naming the cause, with exit status 2 (input), 3 (environme
 from __future__ import annotations
 
 import errno
+import os
+import signal
 import subprocess
 import sys
+import time
 import uuid
 from pathlib import Path
 
@@ -141,9 +144,6 @@ def test_ctrl_c_is_one_line_and_exit_130(small_dataset, tmp_path, capsys, monkey
 def _collection_with_workers_running(out: Path) -> subprocess.Popen:
     """`regrasp collect --workers 2` into ``out`` in a session of its own, returned once two
     shards are written (its workers are running) or it ended."""
-    import signal
-    import time
-
     cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
            "--out", str(out)]  # fmt: skip
 
@@ -165,9 +165,6 @@ def _collection_with_workers_running(out: Path) -> subprocess.Popen:
 def test_sigint_stops_a_collection_with_workers_cleanly(tmp_path):
     """A real Ctrl-C (SIGINT to the process group) of `regrasp collect --workers 2`: one line
     on stderr, status 130, no worker traceback, every finished shard readable."""
-    import os
-    import signal
-
     out = tmp_path / "ds"
     proc = _collection_with_workers_running(out)
     os.killpg(proc.pid, signal.SIGINT)
@@ -198,10 +195,6 @@ def test_sigterm_to_a_collection_stops_its_workers_too(tmp_path):
     """`kill PID` (SIGTERM to the parent alone, as `timeout` or a scheduler's time limit
     sends it) of `regrasp collect --workers 2`: one line, status 143, and no worker process
     left running (Python's default for SIGTERM ends the parent and orphans its workers)."""
-    import os
-    import signal
-    import time
-
     out = tmp_path / "ds"
     proc = _collection_with_workers_running(out)
     os.kill(proc.pid, signal.SIGTERM)

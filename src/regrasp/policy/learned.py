@@ -102,7 +102,7 @@ class LearnedPolicy:
             if pessimistic_value(keep, kappa)[0] >= best - self.lift_margin:
                 return Action(np.zeros(4), current[4], True, float(keep.mean()), keep_grasp=True)
         a = decision.action
-        if self._moved is not None:
+        if self.stay_near_start:
             self._moved += a[:4]
         lift = decision.probability > self.threshold
         if self.touch_first and not closed:

@@ -27,7 +27,7 @@ IMAGE_FIELDS = (RGB, TACTILE["left"], TACTILE["right"], TACTILE_BACKGROUND["left
 # ... and an example of the dataset (with POSE and the IMAGE_FIELDS).
 ACTION = "action"  # dx, dy, dz (m), dyaw (rad), force change (N)
 ACTION_GRIPPER_FRAME = "action_gripper_frame"  # dx, dy, dz in the state's gripper frame (m)
-ACTION_VECTOR = "action_vector"  # the network's 12 numbers (data.dataset.action_vector)
+ACTION_VECTOR = "action_vector"  # the network's 13 numbers (data.dataset.action_vector)
 FORCE_BEFORE = "force_before"  # N, the state's grasp force
 FORCE_AFTER = "force_after"  # N, the force of the regrasp
 LABEL_SIM = "label_sim"  # 1: still held after the hold (simulator's ground truth)

@@ -17,9 +17,11 @@ def test_items_and_filters(small_dataset):
     item = ds[0]
     for name in ("rgb", "tactile_left", "tactile_right", "tactile_left_background"):
         assert item[name].dtype == torch.uint8 and item[name].ndim == 3
-    assert item["action_vector"].shape == (12,)
+    assert item["action_vector"].shape == (13,)
     np.testing.assert_array_equal(item["action_vector"][:5], item["action"])
     np.testing.assert_array_equal(item["action_vector"][5:9], item["pose"])
+    assert item["action_vector"][12] == item["force_after"]  # the commanded force
+    assert item["action_vector"][4] == pytest.approx(item["force_after"] - item["force_before"])
     assert item["label"].item() in (0.0, 1.0)
     grasps = GraspDataset(small_dataset, kinds=["grasp"])
     assert len(grasps) == 6 and {grasps[i]["kind"] for i in range(6)} == {"grasp"}

@@ -35,9 +35,10 @@ def test_sweeps_change_only_their_axis_relative_to_the_state(tiny_model, small_d
     # the reference: the whole network on hand-built vectors: force change from the
     # state's force, its pose, no motion in either frame
     pose = item["pose"].numpy().astype(np.float64)
-    vec = np.zeros((3, 12), np.float32)
+    vec = np.zeros((3, 13), np.float32)
     vec[:, 4] = f[:, 4] - float(item["force_before"])
     vec[:, 5:9] = pose
+    vec[:, 12] = f[:, 4]
     want = naive_probabilities(model, item, vec)
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
 

@@ -18,7 +18,8 @@ def make_batch(n: int, seed: int = 0) -> dict:
              for k in ("tactile_left", "tactile_right", "tactile_left_background",
                        "tactile_right_background")}  # fmt: skip
     batch["rgb"] = torch.randint(0, 256, (n, 32, 32, 3), dtype=torch.uint8, generator=g)
-    batch["action_vector"] = torch.randn(n, 12, generator=g)
+    paper, force = torch.randn(n, 12, generator=g), torch.randn(n, 1, generator=g)
+    batch["action_vector"] = torch.cat([paper, force], dim=1)  # the 12 numbers, then the force
     return batch
 
 
@@ -89,10 +90,23 @@ def test_no_pose_ignores_the_pose_but_not_the_motion():
     assert not torch.allclose(m(moved), base)
 
 
+@pytest.mark.parametrize("variant, reads", [("tactile_vision", False),
+                                            ("tactile_vision_force", True)])  # fmt: skip
+def test_only_the_force_variant_reads_the_commanded_force(variant, reads):
+    m, b = model(variant), make_batch(6)
+    assert m.cfg.action_dim == (13 if reads else 12)
+    pressed = dict(b, action_vector=b["action_vector"].clone())
+    pressed["action_vector"][:, 12] += 5.0
+    assert torch.allclose(m(pressed), m(b)) is not reads
+    moved = dict(b, action_vector=b["action_vector"].clone())
+    moved["action_vector"][:, 4] += 1.0  # the force change: read by both
+    assert not torch.allclose(m(moved), m(b))
+
+
 def test_state_encoded_once_scores_many_actions_like_the_full_network():
     m = model("tactile_vision")
     one = make_batch(1)
-    actions = torch.randn(50, 12)
+    actions = torch.randn(50, 13)
     fast = m.score(m.encode_state(one), actions)
     repeated = {k: v.expand(50, *v.shape[1:]) for k, v in one.items() if k != "action_vector"}
     naive = m(dict(repeated, action_vector=actions))

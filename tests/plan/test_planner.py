@@ -41,7 +41,9 @@ def test_action_vectors_match_the_datasets_layout():
     v = action_vectors(c, pose, force_now_n=10.0)[0]
     np.testing.assert_allclose(v[:5], [0.01, -0.005, 0.002, 0.1, 2.0], rtol=1e-6)
     np.testing.assert_allclose(v[5:9], pose, rtol=1e-6)
-    np.testing.assert_allclose(v[9:], gripper_frame_motion([0.01, -0.005, 0.002], 0.7), rtol=1e-5)
+    np.testing.assert_allclose(v[9:12], gripper_frame_motion([0.01, -0.005, 0.002], 0.7),
+                               rtol=1e-5)  # fmt: skip
+    assert v[12] == 12.0  # the commanded force, for a model with use_target_force
 
 
 def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():

@@ -88,7 +88,7 @@ def test_an_ensemble_checkpoint_scores_all_members_at_once(ensemble_dir, small_d
     assert isinstance(ensemble, Ensemble) and len(ensemble) == 2
     a, b = (model_from_checkpoint(load_checkpoint(ensemble_dir / f"member{i}")) for i in (0, 1))
     item = GraspDataset(small_dataset)[0]
-    vectors = np.random.default_rng(0).normal(size=(50, 12)).astype(np.float32)
+    vectors = np.random.default_rng(0).normal(size=(50, 13)).astype(np.float32)
     members = FastScorer(ensemble).member_probabilities(item, vectors)
     assert members.shape == (2, 50)
     np.testing.assert_allclose(members[0], FastScorer(a).probabilities(item, vectors), atol=1e-6)

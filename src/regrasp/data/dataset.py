@@ -20,10 +20,13 @@ from regrasp.data.shards import DatasetError, list_shards, open_shard, read_inde
 from regrasp.errors import ConfigError
 
 
-def action_vector(action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray) -> np.ndarray:
-    """The paper's 12 numbers: motion, rotation, force change (5), pose (4), motion in the
-    gripper frame (3)."""
-    return np.concatenate([action, pose, gripper_frame], axis=-1).astype(np.float32)
+def action_vector(action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray,
+                  force_after_n: np.ndarray) -> np.ndarray:  # fmt: skip
+    """13 numbers: the paper's 12 (motion, rotation, force change (5), pose (4), motion in the
+    gripper frame (3)), then the regrasp's commanded force (N), which only a model with
+    ``use_target_force`` reads (``model.network.TARGET_FORCE_COLUMN``)."""
+    force = np.asarray(force_after_n, dtype=np.float64)[..., None]
+    return np.concatenate([action, pose, gripper_frame, force], axis=-1).astype(np.float32)
 
 
 def dataset_roots(root: str | Path | Iterable[str | Path]) -> list[Path]:
@@ -106,7 +109,8 @@ class GraspDataset(torch.utils.data.Dataset):
         item[F.POSE] = torch.from_numpy(pose)
         item[F.ACTION] = torch.from_numpy(action)
         item[F.ACTION_GRIPPER_FRAME] = torch.from_numpy(frame)
-        item[F.ACTION_VECTOR] = torch.from_numpy(action_vector(action, pose, frame))
+        item[F.ACTION_VECTOR] = torch.from_numpy(action_vector(action, pose, frame,
+                                                               f[F.FORCE_AFTER][r]))  # fmt: skip
         for name in (F.FORCE_BEFORE, F.FORCE_AFTER):
             item[name] = torch.tensor(float(f[name][r]))
         item[F.LABEL] = torch.tensor(float(f[self.label][r]))

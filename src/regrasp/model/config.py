@@ -43,6 +43,10 @@ class ModelConfig:
     use_tactile: bool = True
     use_action: bool = True
     use_pose: bool = True  # False: the paper's variant without the end-effector pose
+    # Not the paper's: the regrasp's commanded force (N) as one more action input. The paper's
+    # action has only the force change, which from open fingers is relative to a released
+    # force the state does not show; with it the model can tell what force it is choosing.
+    use_target_force: bool = False
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -55,8 +59,9 @@ class ModelConfig:
 
     @property
     def action_dim(self) -> int:
-        """5 (motion, rotation, force change) + 4 (pose) + 3 (motion in the gripper frame)."""
-        return 8 + (4 if self.use_pose else 0)
+        """5 (motion, rotation, force change) + 4 (pose) + 3 (motion in the gripper frame)
+        + 1 (the commanded force, ``use_target_force``)."""
+        return 8 + (4 if self.use_pose else 0) + (1 if self.use_target_force else 0)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -102,6 +107,14 @@ VARIANTS: dict[str, dict[str, bool]] = {
         "use_pose": True,
     },  # fmt: skip
     "no_pose": {"use_vision": True, "use_tactile": True, "use_action": True, "use_pose": False},
+    # Not the paper's: tactile+vision with the regrasp's commanded force as an input too.
+    "tactile_vision_force": {
+        "use_vision": True,
+        "use_tactile": True,
+        "use_action": True,
+        "use_pose": True,
+        "use_target_force": True,
+    },  # fmt: skip
     # The Feeling-of-Success models (Calandra et al. 2017): the current grasp, no action; the
     # real-data Table 1 (an imported folder has no actions: regrasp.collect.fos).
     "vision_no_action": {

@@ -23,7 +23,8 @@ from regrasp.model.config import ModelConfig
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
-POSE_COLUMNS = slice(5, 9)  # of the 12-number action vector
+POSE_COLUMNS = slice(5, 9)  # of the 13-number action vector (data.dataset.action_vector)
+TARGET_FORCE_COLUMN = 12  # the commanded force (N): read only with cfg.use_target_force
 
 
 def resize_uint8(images: torch.Tensor, size_px: int, fast: bool = True) -> torch.Tensor:
@@ -130,11 +131,14 @@ class VisuoTactileNet(nn.Module):
         return self._compute(self._crop(diff, generator) / self.tactile_std.float(), image=True)
 
     def action_columns(self, action_vector: torch.Tensor) -> torch.Tensor:
-        """The 12 numbers, or 8 without the pose for the no_pose variant (not normalised)."""
+        """The paper's 12 numbers, 8 without the pose (the no_pose variant), and the commanded
+        force after them with ``use_target_force`` (not normalised)."""
         a = action_vector.to(self.action_mean.device).float()
-        if not self.cfg.use_pose:
-            a = torch.cat([a[:, : POSE_COLUMNS.start], a[:, POSE_COLUMNS.stop :]], dim=1)
-        return a
+        pose = range(POSE_COLUMNS.start, POSE_COLUMNS.stop)
+        keep = [c for c in range(TARGET_FORCE_COLUMN) if self.cfg.use_pose or c not in pose]
+        if self.cfg.use_target_force:
+            keep.append(TARGET_FORCE_COLUMN)
+        return a[:, keep]
 
     def action_input(self, action_vector: torch.Tensor) -> torch.Tensor:
         """The action columns normalised by the training set's statistics."""
@@ -155,7 +159,7 @@ class VisuoTactileNet(nn.Module):
         return self.fuse_state(torch.cat(feats, dim=1))
 
     def score(self, state: torch.Tensor, action_vector: torch.Tensor | None) -> torch.Tensor:
-        """Logits (N,) for states (N or 1, fusion_hidden) and action vectors (N, 12)."""
+        """Logits (N,) for states (N or 1, fusion_hidden) and action vectors (N, 13)."""
         h = state
         if self.cfg.use_action:
             h = h + self.fuse_action(self.action_mlp(self.action_input(action_vector)))

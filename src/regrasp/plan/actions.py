@@ -1,4 +1,4 @@
-"""Candidate regrasp actions and the 12-number vectors the model reads.
+"""Candidate regrasp actions and the 13-number vectors the model reads.
 
 A candidate is (dx, dy, dz [m, world frame], dyaw [rad], force [N, the new absolute force]),
 inside ``regrasp.sim.config.ActionRanges`` (the paper's: +-2 cm, +-17 degrees, 4-25 N).
@@ -48,13 +48,14 @@ def sample_candidates(rng: np.random.Generator, n_random: int = 4900, n_force_sw
 
 
 def action_vectors(candidates: np.ndarray, pose: np.ndarray, force_now_n: float) -> np.ndarray:
-    """(N, 12) float32 in the dataset's layout (``regrasp.data.dataset.action_vector``):
-    motion and rotation, force change, the state's pose, motion in the gripper frame."""
+    """(N, 13) float32 in the dataset's layout (``regrasp.data.dataset.action_vector``):
+    motion and rotation, force change, the state's pose, motion in the gripper frame, the
+    commanded force."""
     c = np.asarray(candidates, dtype=np.float64)
     frame = gripper_frame_motion(c[:, :3], float(pose[3]))
     poses = np.broadcast_to(np.asarray(pose, float), (len(c), 4))
     action = np.concatenate([c[:, :4], (c[:, 4] - force_now_n)[:, None]], axis=1)
-    return action_vector(action, poses, frame)
+    return action_vector(action, poses, frame, c[:, 4])
 
 
 def start_support_bounds(ranges: ActionRanges, moved: np.ndarray) -> Bounds:

@@ -93,7 +93,8 @@ def fit_normalization(model: VisuoTactileNet, train: GraspDataset, seed: int) ->
     scale from a sample."""
     if model.cfg.use_action:
         vec = action_vector(train.vectors(F.ACTION), train.vectors(F.POSE),
-                            train.vectors(F.ACTION_GRIPPER_FRAME))  # fmt: skip
+                            train.vectors(F.ACTION_GRIPPER_FRAME),
+                            train.vectors(F.FORCE_AFTER))  # fmt: skip
         x = model.action_columns(torch.from_numpy(vec))
         model.action_mean.copy_(x.mean(0))
         model.action_std.copy_(x.std(0).clamp_min(1e-6))

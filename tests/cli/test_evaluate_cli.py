@@ -97,6 +97,14 @@ def test_min_force_experiment(small_dataset, tmp_path, capsys):
     # with every candidate above the threshold, min_force must take the least force
     assert result["min_force"]["successes"] >= 1  # a 215 g cup at mu 0.8 holds at 4 N
     assert all(f == 4.0 for f in result["min_force"]["forces_n"])
+    assert result["min_force"]["mean_regrasps"] == 0  # lifted on the close from open fingers
+    assert json.loads((out / "config.json").read_text())["touch_first"] is False
+    # the learned policy's options reach both objectives' policies
+    touch = tmp_path / "mf_touch"
+    assert main([*args[:-3], str(touch), "--threshold", "0.0", "--touch-first"]) == 0
+    result = json.loads((touch / "min_force.json").read_text())
+    assert all(result[o]["mean_regrasps"] == 1 for o in ("max_success", "min_force"))
+    assert json.loads((touch / "config.json").read_text())["touch_first"] is True
     assert main([*args[:6], "teapot", *args[7:]]) == 2
     assert "no object named 'teapot'" in capsys.readouterr().err
 

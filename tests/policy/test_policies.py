@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import torch
 
-from regrasp.errors import ConfigError
 from regrasp.evaluate.episode import run_episode
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
@@ -41,30 +40,6 @@ def test_learned_policy_lifts_only_above_the_threshold(world):
     assert ep.forced_lift and ep.regrasps == 3  # stopped by the limit, then lifted
     action = never.act(world.observe(), np.random.default_rng(3))
     assert not action.lift and 0.0 <= action.predicted_success <= 1.0
-
-
-def test_an_unsure_policy_falls_back_to_the_cylinder_grasp_at_its_regrasp_limit(world):
-    """Never sure (threshold above 1): three regrasps, then, instead of lifting the grasp it
-    doubts, the cylinder baseline's grasp (the centroid, 10 N) at its own yaw, lifted."""
-    small = RandomSearch(n_random=50, n_force_sweep=10)
-    policy = LearnedPolicy(_model(), small, threshold=1.01, unsure_fallback="cylinder",
-                           fallback_after_closes=3)  # fmt: skip
-    ep = run_episode(world, policy, "cup", np.random.default_rng(2), max_regrasps=3)
-    assert ep.regrasps == 3 and not ep.forced_lift and ep.force_n == 10.0
-    assert [a["to_pose"] for a in ep.actions] == [False, False, False, True]
-    assert ep.actions[-1]["lift"] and ep.actions[-1]["predicted_success"] is None
-    assert ep.success  # the cup is held at its middle with 10 N (the cylinder test)
-    p, pose = world.object_position(), world.pose()
-    assert abs(pose[0] - p[0]) < 0.02 and abs(pose[1] - p[1]) < 0.02
-    # the pose it went to is the baseline's centroid grasp of the same fit, at the start's yaw
-    start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0],
-                         np.random.default_rng(5))  # fmt: skip
-    cyl_start = CylinderPolicy().start(world.scene_point_cloud(), world.front_camera_pose()[0],
-                                       np.random.default_rng(5))  # fmt: skip
-    np.testing.assert_allclose(policy._fallback_pose[:3], cyl_start[:3], atol=1e-9)
-    assert policy._fallback_pose[3] == start[3]
-    with pytest.raises(ConfigError, match="unsure_fallback"):
-        LearnedPolicy(_model(), small, unsure_fallback="cylindre")
 
 
 def test_touch_first_lifts_only_after_a_contact_was_seen(world):
@@ -149,14 +124,3 @@ def test_stay_near_start_stops_the_walk_down_the_paper_planner_makes():
     assert walk(paper) < -0.075  # four regrasps of almost -2 cm
     assert -0.0201 < walk(near) < -0.019  # one, then no lower
     assert -0.0201 < walk(near) < -0.019  # a new episode starts again from its open fingers
-
-
-def test_an_action_to_a_pose_moves_from_the_commanded_pose_the_shorter_way_round():
-    from regrasp.policy.base import Action
-
-    a = Action(np.zeros(4), 10.0, True, to_pose=np.array([0.01, 0.02, 0.05, 3.0]))
-    m = a.motion_to(np.array([0.0, -0.01, 0.08, -3.0]))
-    np.testing.assert_allclose(m, [0.01, 0.03, -0.03, 6.0 - 2 * np.pi], atol=1e-12)
-    plain = Action(np.array([0.0, 0.0, -0.01, 0.1]), 10.0, False)
-    np.testing.assert_array_equal(plain.motion_to(np.array([0.5, 0.5, 0.5, 0.5])),
-                                  [0.0, 0.0, -0.01, 0.1])  # fmt: skip

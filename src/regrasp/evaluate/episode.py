@@ -23,20 +23,18 @@ class Episode:
     force_n: float  # the force of the grasp that was lifted
     forced_lift: bool  # the regrasp limit made it lift
     # The executed regrasps: motion as clipped to the workspace (m, rad), force (N), the
-    # policy's predicted success (None for the baselines and a fallback grasp), whether it
-    # lifted, whether it went to an absolute pose (a learned policy's unsure fallback).
+    # policy's predicted success (None for the baselines), whether it lifted.
     actions: list[dict] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
-def _executed(motion: np.ndarray, force_n: float, predicted: float | None, lift: bool,
-              to_pose: bool = False) -> dict:  # fmt: skip
+def _executed(motion: np.ndarray, force_n: float, predicted: float | None, lift: bool) -> dict:
     return {"dx_m": float(motion[0]), "dy_m": float(motion[1]), "dz_m": float(motion[2]),
             "dyaw_rad": float(motion[3]), "force_n": force_n,
             "predicted_success": None if predicted is None else float(predicted),
-            "lift": bool(lift), "to_pose": to_pose}  # fmt: skip
+            "lift": bool(lift)}  # fmt: skip
 
 
 def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.Generator,
@@ -62,10 +60,9 @@ def run_placed(world: World, policy: Policy, rng: np.random.Generator,
             return Episode(object_name, success, closes - 1, world.force_command_n, False, done)
         closes += 1
         forced = not action.lift and closes > max_regrasps
-        step = regrasp(world, action.motion_to(world.commanded_pose()), action.force_n,
-                       lift=action.lift or forced)  # fmt: skip
+        step = regrasp(world, action.motion, action.force_n, lift=action.lift or forced)
         done.append(_executed(step.motion, step.force_n, action.predicted_success,
-                              action.lift or forced, action.to_pose is not None))  # fmt: skip
+                              action.lift or forced))  # fmt: skip
         if step.success is not None:
             return Episode(object_name, bool(step.success), closes - 1, step.force_n, forced,
                            done)  # fmt: skip

@@ -12,34 +12,24 @@ from regrasp import fields as F
 from regrasp.plan.actions import ActionRanges
 from regrasp.policy.base import Action
 from regrasp.sim.config import SimConfig
-from regrasp.sim.cylinder import Cylinder, fitted_cylinder
+from regrasp.sim.cylinder import fitted_cylinder
 from regrasp.sim.episode import NO_CYLINDER_POSE, first_grasp_pose, grasp_height_range_m
-
-CYLINDER_FORCE_N = 10.0  # the paper's constant grasp force of the cylinder baseline
-
-
-def centroid_grasp_pose(cyl: Cylinder | None, yaw_rad: float, sim: SimConfig) -> np.ndarray:
-    """The cylinder baseline's grasp (x, y, z [m], yaw [rad]): the fitted cylinder's centre at
-    half its height (inside the pads' reach); nothing fitted: the middle, low, yaw 0."""
-    if cyl is None:
-        return np.array([*NO_CYLINDER_POSE, 0.0])
-    z = float(np.clip(cyl.height_m / 2, *grasp_height_range_m(cyl.height_m, sim, False)))
-    return np.array([cyl.centre_x_m, cyl.centre_y_m, z, yaw_rad])
 
 
 @dataclass
 class CylinderPolicy:
     """Grasp the fitted cylinder's centroid with a constant 10 N and lift (paper)."""
 
-    force_n: float = CYLINDER_FORCE_N
+    force_n: float = 10.0
     name: str = "cylinder"
     sim: SimConfig = field(default_factory=SimConfig)
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         cyl = fitted_cylinder(scene_points, camera_pos, rng)
         if cyl is None:
-            return centroid_grasp_pose(None, 0.0, self.sim)
-        return centroid_grasp_pose(cyl, rng.uniform(-math.pi / 2, math.pi / 2), self.sim)
+            return np.array([*NO_CYLINDER_POSE, 0.0])
+        z = float(np.clip(cyl.height_m / 2, *grasp_height_range_m(cyl.height_m, self.sim, False)))
+        return np.array([cyl.centre_x_m, cyl.centre_y_m, z, rng.uniform(-math.pi / 2, math.pi / 2)])
 
     def act(self, observation, rng) -> Action:
         return Action(np.zeros(4), self.force_n, lift=True)

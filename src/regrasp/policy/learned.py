@@ -19,8 +19,7 @@ from regrasp.plan.actions import action_vectors, start_support_bounds
 from regrasp.plan.objectives import pessimistic_value
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
-from regrasp.policy.base import LIFT_RULES, UNSURE_FALLBACKS, Action
-from regrasp.policy.baselines import CYLINDER_FORCE_N, centroid_grasp_pose
+from regrasp.policy.base import LIFT_RULES, Action
 from regrasp.sim.config import SimConfig
 from regrasp.sim.cylinder import fitted_cylinder
 from regrasp.sim.episode import first_grasp_pose
@@ -47,32 +46,15 @@ class LearnedPolicy:
     # episode's start pose (``plan.actions.start_support_bounds``), where the training data's
     # grasps are; the paper's planner may walk 2 cm further at each regrasp.
     stay_near_start: bool = False
-    # Not the paper's: with "cylinder", a policy that has closed ``fallback_after_closes``
-    # times without being sure grasps where the cylinder baseline would (the centroid of the
-    # cylinder fitted to the start's depth image, at the baseline's 10 N, the start's yaw) and
-    # lifts, instead of lifting a grasp its model doubts. "lift": the paper's.
-    unsure_fallback: str = "lift"
-    fallback_after_closes: int = 10  # the evaluation's regrasp limit (its --max-regrasps)
 
     def __post_init__(self) -> None:
         if self.lift_rule not in LIFT_RULES:
             raise ConfigError("lift_rule", f"must be one of {LIFT_RULES}, got {self.lift_rule!r}")
-        if self.unsure_fallback not in UNSURE_FALLBACKS:
-            raise ConfigError("unsure_fallback", f"must be one of {UNSURE_FALLBACKS}, got "
-                                                 f"{self.unsure_fallback!r}")  # fmt: skip
-        if self.fallback_after_closes < 0:
-            raise ConfigError("fallback_after_closes",
-                              f"must be at least 0, got {self.fallback_after_closes}")  # fmt: skip
         self.scorer = FastScorer(self.model, precision=self.precision)
         self._moved: np.ndarray | None = None  # since the episode's start (stay_near_start)
-        self._closes = 0  # commanded since the episode's start
-        self._fallback_pose: np.ndarray | None = None
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
-        cyl = fitted_cylinder(scene_points, camera_pos, rng)
-        pose = first_grasp_pose(cyl, rng, self.sim)
-        self._closes, self._fallback_pose = 0, centroid_grasp_pose(cyl, pose[3], self.sim)
-        return pose
+        return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
     def force_now(self, observation: dict) -> float:
         """The grasp force the candidates' force changes are relative to (N)."""
@@ -109,8 +91,6 @@ class LearnedPolicy:
         return start_support_bounds(self.search.ranges, self._moved)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
-        if self.unsure_fallback == "cylinder" and self._closes >= self.fallback_after_closes:
-            return Action(np.zeros(4), CYLINDER_FORCE_N, True, to_pose=self._fallback_pose)
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
         score = self.score_fn(observation, members=True)
         closed = float(observation[F.FORCE][0]) > 0.0
@@ -127,5 +107,4 @@ class LearnedPolicy:
         lift = decision.probability > self.threshold
         if self.touch_first and not closed:
             lift = False
-        self._closes += 1
         return Action(a[:4].copy(), float(a[4]), lift, decision.probability)

@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 import torch
 
+from regrasp.errors import ConfigError, RegraspError
 from regrasp.evaluate.episode import run_episode
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.search import RandomSearch
+from regrasp.policy.base import Action
 from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
 from regrasp.policy.learned import LearnedPolicy
 
@@ -40,6 +42,37 @@ def test_learned_policy_lifts_only_above_the_threshold(world):
     assert ep.forced_lift and ep.regrasps == 3  # stopped by the limit, then lifted
     action = never.act(world.observe(), np.random.default_rng(3))
     assert not action.lift and 0.0 <= action.predicted_success <= 1.0
+
+
+def test_an_unsure_policy_looks_again_and_grasps_as_the_cylinder_baseline_at_its_limit(world):
+    """Never sure (threshold above 1): three regrasps, then, instead of lifting the grasp it
+    doubts, a fresh look and the cylinder baseline's grasp of the new fit (centroid, 10 N)."""
+    small = RandomSearch(n_random=50, n_force_sweep=10)
+    policy = LearnedPolicy(_model(), small, threshold=1.01, unsure_fallback="cylinder",
+                           fallback_after_closes=3)  # fmt: skip
+    ep = run_episode(world, policy, "cup", np.random.default_rng(2), max_regrasps=3)
+    assert ep.refits == 1 and ep.regrasps == 3 and not ep.forced_lift and ep.force_n == 10.0
+    assert [a["predicted_success"] is None for a in ep.actions] == [False] * 3 + [True]
+    assert ep.success  # the cup is held at its middle with 10 N (the cylinder test)
+    p, pose = world.object_position(), world.pose()
+    assert abs(pose[0] - p[0]) < 0.02 and abs(pose[1] - p[1]) < 0.02
+    # the next episode is the learned policy's again, and the paper's rule is the default
+    again = run_episode(world, policy, "cup", np.random.default_rng(3), max_regrasps=3)
+    assert again.refits == 1 and [a["predicted_success"] is None for a in again.actions][0] is False
+    paper = LearnedPolicy(_model(), small, threshold=1.01)
+    ep = run_episode(world, paper, "cup", np.random.default_rng(2), max_regrasps=3)
+    assert ep.refits == 0 and ep.forced_lift
+    with pytest.raises(ConfigError, match="unsure_fallback"):
+        LearnedPolicy(_model(), small, unsure_fallback="cylindre")
+
+
+def test_a_policy_may_look_again_only_once_an_episode(world):
+    class Restless(CylinderPolicy):
+        def act(self, observation, rng):
+            return Action(np.zeros(4), 10.0, False, refit=True)
+
+    with pytest.raises(RegraspError, match="more than 1 time"):
+        run_episode(world, Restless(), "cup", np.random.default_rng(0))
 
 
 def test_touch_first_lifts_only_after_a_contact_was_seen(world):

@@ -50,8 +50,9 @@ def add_planner_options(parser) -> None:
 
 
 def add_lift_options(parser) -> None:
-    """--lift-rule, --lift-margin, --stay-near-start (``policy.learned.LearnedPolicy``)."""
-    from regrasp.policy.base import LIFT_RULES
+    """--lift-rule, --lift-margin, --stay-near-start, --unsure-fallback
+    (``policy.learned.LearnedPolicy``)."""
+    from regrasp.policy.base import LIFT_RULES, UNSURE_FALLBACKS
 
     parser.add_argument("--lift-rule", default="threshold", choices=LIFT_RULES,
                         help="keep_unless_better: also lift a closed grasp as it is when no "
@@ -62,3 +63,7 @@ def add_lift_options(parser) -> None:
                         help="learned: every regrasp ends within one regrasp's range of the "
                              "episode's start pose, where the training data's grasps are "
                              "(not the paper's)")  # fmt: skip
+    parser.add_argument("--unsure-fallback", default="lift", choices=UNSURE_FALLBACKS,
+                        help="learned: at the regrasp limit, lift the grasp it has (the "
+                             "paper's), or look again and grasp the new fit's centroid at 10 N "
+                             "as the cylinder baseline does (not the paper's)")  # fmt: skip

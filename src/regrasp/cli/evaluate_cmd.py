@@ -35,7 +35,8 @@ def policy_from_args(args):
     return build_policy(args.policy, args.checkpoint, args.objective, args.search,
                         args.threshold, args.touch_first, args.precision, args.kappa,
                         args.trust_region, args.lift_rule, args.lift_margin,
-                        args.stay_near_start)  # fmt: skip
+                        args.stay_near_start, args.unsure_fallback,
+                        args.max_regrasps)  # fmt: skip
 
 
 def add_parser(sub) -> None:

@@ -37,7 +37,8 @@ def run(args) -> int:
     policies = {o: build_policy("learned", args.checkpoint, o, "random", args.threshold,
                                 args.touch_first, lift_rule=args.lift_rule,
                                 lift_margin=args.lift_margin,
-                                stay_near_start=args.stay_near_start)
+                                stay_near_start=args.stay_near_start,
+                                unsure_fallback=args.unsure_fallback)
                 for o in ("max_success", "min_force")}  # fmt: skip
     claim(args, "min_force")
     min_force_experiment(objects, args.object, policies, args.out, args.trials, args.seed)

@@ -10,9 +10,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from regrasp.errors import RegraspError
 from regrasp.policy.base import Policy
 from regrasp.sim.episode import approach, place_object, regrasp
 from regrasp.sim.world import World
+
+MAX_REFITS = 1  # fresh starts a policy may ask for in one episode
 
 
 @dataclass(frozen=True)
@@ -25,6 +28,7 @@ class Episode:
     # The executed regrasps: motion as clipped to the workspace (m, rad), force (N), the
     # policy's predicted success (None for the baselines), whether it lifted.
     actions: list[dict] = field(default_factory=list)
+    refits: int = 0  # times the policy started again from a fresh look (Action.refit)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -47,17 +51,27 @@ def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.G
 
 def run_placed(world: World, policy: Policy, rng: np.random.Generator,
                max_regrasps: int = 10) -> Episode:  # fmt: skip
-    """``run_episode`` from the object as it is now placed (the oracle replays placements)."""
+    """``run_episode`` from the object as it is now placed (the oracle replays placements). A
+    policy may start again from a fresh look (``Action.refit``) once per episode."""
     object_name = world.object.name
-    start = policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
-    approach(world, start)
-    closes = 0
+    approach(world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng))
+    closes = refits = 0
     done: list[dict] = []
     while True:
         action = policy.act(world.observe(), rng)
+        if action.refit:
+            if refits >= MAX_REFITS:
+                raise RegraspError(f"policy {policy.name!r} asked to start again more than "
+                                   f"{MAX_REFITS} time(s) in one episode")  # fmt: skip
+            refits += 1
+            world.open()
+            approach(world, policy.start(world.scene_point_cloud(),
+                                         world.front_camera_pose()[0], rng))  # fmt: skip
+            continue
         if action.keep_grasp and closes > 0:
             success = world.lift_and_hold()
-            return Episode(object_name, success, closes - 1, world.force_command_n, False, done)
+            return Episode(object_name, success, closes - 1, world.force_command_n, False, done,
+                           refits)  # fmt: skip
         closes += 1
         forced = not action.lift and closes > max_regrasps
         step = regrasp(world, action.motion, action.force_n, lift=action.lift or forced)
@@ -65,4 +79,4 @@ def run_placed(world: World, policy: Policy, rng: np.random.Generator,
                               action.lift or forced))  # fmt: skip
         if step.success is not None:
             return Episode(object_name, bool(step.success), closes - 1, step.force_n, forced,
-                           done)  # fmt: skip
+                           done, refits)  # fmt: skip

@@ -18,14 +18,16 @@ def build_policy(name: str, checkpoint: str | None, objective: str = "max_succes
                  search: str = "random", threshold: float = 0.9,
                  touch_first: bool = False, precision: str = "auto", kappa: float = 1.0,
                  trust_region: float = 0.0, lift_rule: str = "threshold",
-                 lift_margin: float = 0.0, stay_near_start: bool = False):  # fmt: skip
+                 lift_margin: float = 0.0, stay_near_start: bool = False,
+                 unsure_fallback: str = "lift", fallback_after_closes: int = 10):  # fmt: skip
     """``cylinder`` needs no model; ``learned`` and ``random`` read ``checkpoint`` (a training
     folder or checkpoint.pt) and score in ``precision`` (``regrasp.model.config.PRECISIONS``).
     A policy with a model acts in the world its data came from (``policy.sim``, from the
     checkpoint; the default world for older checkpoints). ``kappa``: the pessimistic
     objective's weight on the ensemble members' spread; ``trust_region``: CEM's first spread
     around the current grasp (0: the whole range); ``lift_rule``, ``lift_margin``,
-    ``stay_near_start``: the learned policy's (``LearnedPolicy``)."""
+    ``stay_near_start``, ``unsure_fallback``, ``fallback_after_closes``: the learned policy's
+    (``LearnedPolicy``)."""
     from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint, sim_config_of
     from regrasp.plan.search import CEMSearch, RandomSearch
     from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
@@ -56,7 +58,8 @@ def build_policy(name: str, checkpoint: str | None, objective: str = "max_succes
     label = ckpt["variant"] + ("_touch_first" if touch_first else "")
     return LearnedPolicy(model, planner, threshold, name=label, touch_first=touch_first, sim=sim,
                          precision=precision, lift_rule=lift_rule, lift_margin=lift_margin,
-                         stay_near_start=stay_near_start)  # fmt: skip
+                         stay_near_start=stay_near_start, unsure_fallback=unsure_fallback,
+                         fallback_after_closes=fallback_after_closes)  # fmt: skip
 
 
 class _StabilityClassifier:

@@ -19,7 +19,8 @@ from regrasp.plan.actions import action_vectors, start_support_bounds
 from regrasp.plan.objectives import pessimistic_value
 from regrasp.plan.scoring import FastScorer
 from regrasp.plan.search import CEMSearch, RandomSearch
-from regrasp.policy.base import LIFT_RULES, Action
+from regrasp.policy.base import LIFT_RULES, UNSURE_FALLBACKS, Action
+from regrasp.policy.baselines import CylinderPolicy
 from regrasp.sim.config import SimConfig
 from regrasp.sim.cylinder import fitted_cylinder
 from regrasp.sim.episode import first_grasp_pose
@@ -46,14 +47,32 @@ class LearnedPolicy:
     # episode's start pose (``plan.actions.start_support_bounds``), where the training data's
     # grasps are; the paper's planner may walk 2 cm further at each regrasp.
     stay_near_start: bool = False
+    # Not the paper's: with "cylinder", a policy that has closed ``fallback_after_closes``
+    # times without being sure looks again (``Action.refit``: its regrasps may have pushed the
+    # object) and from then on is the cylinder baseline: the new fit's centroid, 10 N, lift.
+    # "lift": the paper's, the regrasp limit lifts the grasp it has.
+    unsure_fallback: str = "lift"
+    fallback_after_closes: int = 10  # the evaluation's regrasp limit (its --max-regrasps)
 
     def __post_init__(self) -> None:
         if self.lift_rule not in LIFT_RULES:
             raise ConfigError("lift_rule", f"must be one of {LIFT_RULES}, got {self.lift_rule!r}")
+        if self.unsure_fallback not in UNSURE_FALLBACKS:
+            raise ConfigError("unsure_fallback", f"must be one of {UNSURE_FALLBACKS}, got "
+                                                 f"{self.unsure_fallback!r}")  # fmt: skip
+        if self.fallback_after_closes < 0:
+            raise ConfigError("fallback_after_closes",
+                              f"must be at least 0, got {self.fallback_after_closes}")  # fmt: skip
         self.scorer = FastScorer(self.model, precision=self.precision)
         self._moved: np.ndarray | None = None  # since the episode's start (stay_near_start)
+        self._cylinder = CylinderPolicy(sim=self.sim)  # the unsure fallback
+        self._closes, self._looking_again, self._fallen_back = 0, False, False
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
+        if self._looking_again:  # the fallback's fresh look (act asked for it)
+            self._looking_again, self._fallen_back = False, True
+            return self._cylinder.start(scene_points, camera_pos, rng)
+        self._closes, self._fallen_back = 0, False  # a new episode
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
     def force_now(self, observation: dict) -> float:
@@ -91,6 +110,11 @@ class LearnedPolicy:
         return start_support_bounds(self.search.ranges, self._moved)
 
     def act(self, observation: dict, rng: np.random.Generator) -> Action:
+        if self._fallen_back:
+            return self._cylinder.act(observation, rng)
+        if self.unsure_fallback == "cylinder" and self._closes >= self.fallback_after_closes:
+            self._looking_again = True
+            return Action(np.zeros(4), 0.0, False, refit=True)
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
         score = self.score_fn(observation, members=True)
         closed = float(observation[F.FORCE][0]) > 0.0
@@ -107,4 +131,5 @@ class LearnedPolicy:
         lift = decision.probability > self.threshold
         if self.touch_first and not closed:
             lift = False
+        self._closes += 1
         return Action(a[:4].copy(), float(a[4]), lift, decision.probability)

@@ -26,7 +26,8 @@ class Episode:
     force_n: float  # the force of the grasp that was lifted
     forced_lift: bool  # the regrasp limit made it lift
     # The executed regrasps: motion as clipped to the workspace (m, rad), force (N), the
-    # policy's predicted success (None for the baselines), whether it lifted.
+    # policy's predicted success (None for the baselines and a learned policy's unsure
+    # fallback, which grasps as the cylinder baseline), whether it lifted.
     actions: list[dict] = field(default_factory=list)
     refits: int = 0  # times the policy started again from a fresh look (Action.refit)
 

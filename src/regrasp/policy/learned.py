@@ -3,7 +3,11 @@
 Each step encodes the observation once, scores the planner's candidates, executes the chosen
 regrasp (move, close with its force) and, when the chosen action's calibrated success
 probability is above the threshold (0.9), lifts as part of that regrasp. With ``touch_first``
-the close from open fingers never lifts (not in the paper).
+the close from open fingers never lifts (not in the paper). Also not the paper's:
+``stay_near_start`` bounds the regrasps to the start's neighbourhood, and ``unsure_fallback``
+decides what happens at the regrasp limit (docs/model.md). `run-hw` builds the paper's
+policy: a real robot would have to move the arm out of its camera's view before it looked
+again.
 """
 
 from __future__ import annotations

@@ -59,6 +59,25 @@ def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
         choose("fastest", p, cands)
 
 
+def test_an_ensembles_gentlest_grasp_is_one_its_members_agree_on():
+    cands = np.zeros((3, 5))
+    cands[:, 4] = [5, 8, 20]
+    members = np.array([[1.00, 0.93, 0.97],  # 5 N: mean 0.92, two members say 1.0 and
+                        [1.00, 0.94, 0.98],  # one says 0.76; 8 N: mean 0.93, all agree
+                        [0.76, 0.92, 0.99]])  # fmt: skip
+    assert choose("min_force", members, cands, threshold=0.9, kappa=0.0) == 0  # the mean's
+    assert choose("min_force", members, cands, threshold=0.9, kappa=1.0) == 1
+    def score(c):  # below 6 N the two members disagree (mean 0.92), above it both say 0.95
+        return np.stack([np.where(c[:, 4] < 6, m, 0.95) for m in (1.0, 0.84)])
+
+    for kappa, force_n in ((0.0, 4.0), (1.0, 14.5)):  # the sweep's 4, 14.5 and 25 N
+        search = RandomSearch(n_random=0, n_force_sweep=3, objective="min_force", kappa=kappa)
+        assert search.plan(score, np.random.default_rng(0)).action[4] == force_n
+    nobody = np.array([[0.8, 0.99, 0.1], [0.8, 0.99, 0.1], [0.8, 0.5, 0.1]])
+    assert choose("min_force", nobody, cands, threshold=0.9, kappa=0.0) == 1  # best mean
+    assert choose("min_force", nobody, cands, threshold=0.9, kappa=1.0) == 0  # agreed on
+
+
 def test_fast_scorer_equals_the_naive_one():
     torch.manual_seed(0)
     model = VisuoTactileNet(model_config("tiny", "tactile_vision")).eval()

@@ -41,12 +41,18 @@ def add_planner_options(parser) -> None:
                         help="pessimistic: mean - kappa x std of an ensemble's "
                              "members")  # fmt: skip
     parser.add_argument("--search", default="random", choices=SEARCHES)
-    parser.add_argument("--kappa", type=float, default=1.0,
-                        help="the pessimistic objective's weight on the members' spread "
-                             "(1)")  # fmt: skip
+    add_kappa(parser)
     parser.add_argument("--trust-region", type=float, default=0.0,
                         help="cem: start at the current grasp with this fraction of each "
                              "range as the spread (0: the whole range)")  # fmt: skip
+
+
+def add_kappa(parser) -> None:
+    """--kappa (``plan.objectives``: ``pessimistic_value``)."""
+    parser.add_argument("--kappa", type=float, default=1.0,
+                        help="an ensemble's: the weight on its members' spread in the "
+                             "pessimistic objective and in min_force's test against the "
+                             "threshold, mean - kappa x std (1; one model: no effect)")  # fmt: skip
 
 
 def add_lift_options(parser) -> None:

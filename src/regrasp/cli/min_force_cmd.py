@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from regrasp.cli.common import add_force, add_lift_options, claim
+from regrasp.cli.common import add_force, add_kappa, add_lift_options, claim
 
 
 def add_parser(sub) -> None:
@@ -15,6 +15,7 @@ def add_parser(sub) -> None:
     p.add_argument("--object", default="green_tea_cup")
     p.add_argument("--trials", type=int, default=100, help="grasps per objective (100)")
     p.add_argument("--threshold", type=float, default=0.9)
+    add_kappa(p)
     add_lift_options(p)
     p.add_argument("--touch-first", action="store_true",
                    help="never lift on the close from open fingers (not the paper's)")  # fmt: skip
@@ -35,7 +36,7 @@ def run(args) -> int:
     objects = load_object_set(args.objects)
     objects.get(args.object)
     policies = {o: build_policy("learned", args.checkpoint, o, "random", args.threshold,
-                                args.touch_first, lift_rule=args.lift_rule,
+                                args.touch_first, kappa=args.kappa, lift_rule=args.lift_rule,
                                 lift_margin=args.lift_margin,
                                 stay_near_start=args.stay_near_start,
                                 unsure_fallback=args.unsure_fallback)

@@ -1,6 +1,6 @@
 """Which candidate to take, given calibrated success probabilities: (N,) of one model, or
 (K, N) of an ensemble's K members (the objectives then read their mean, and the pessimistic
-one their spread too)."""
+and minimum-force ones their spread too)."""
 
 from __future__ import annotations
 
@@ -17,15 +17,20 @@ def max_success(p: np.ndarray, candidates: np.ndarray) -> int:
     return int(np.argmax(p))
 
 
-def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9) -> int:
-    """The least force among candidates with p > threshold; max_success when none qualifies
-    (the paper's minimum-force grasp)."""
-    ok = np.nonzero(p > threshold)[0]
+def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9,
+              kappa: float = 0.0) -> int:  # fmt: skip
+    """The least force among candidates with p > threshold, the most likely when none
+    qualifies (the paper's minimum-force grasp). For an ensemble's members (K, N) p is
+    ``pessimistic_value(p, kappa)``: with kappa > 0 a gentle grasp must be one the members
+    agree holds, so that the lowest forces are not picked because one member overrates
+    them (kappa 0: their mean)."""
+    value = pessimistic_value(p, kappa)
+    ok = np.nonzero(value > threshold)[0]
     if ok.size == 0:
-        return max_success(p, candidates)
+        return int(np.argmax(value))
     forces = candidates[ok, 4]
     best = ok[forces == forces.min()]
-    return int(best[np.argmax(p[best])])  # among equal forces, the likelier
+    return int(best[np.argmax(value[best])])  # among equal forces, the likelier
 
 
 def tradeoff(p: np.ndarray, candidates: np.ndarray, weight: float = 0.2,
@@ -53,11 +58,11 @@ def choose(objective: str, p: np.ndarray, candidates: np.ndarray, **kwargs) -> i
     """The chosen candidate's index; ``p`` (N,) or (K, N) (module docstring)."""
     if objective == "pessimistic":
         return pessimistic(p, candidates, **kwargs)
+    if objective == "min_force":
+        return min_force(p, candidates, **kwargs)
     p = np.atleast_2d(p).mean(axis=0)
     if objective == "max_success":
         return max_success(p, candidates)
-    if objective == "min_force":
-        return min_force(p, candidates, **kwargs)
     if objective == "tradeoff":
         return tradeoff(p, candidates, **kwargs)
     raise ConfigError("objective", f"must be one of {OBJECTIVES}, got {objective!r}")

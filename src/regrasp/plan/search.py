@@ -41,7 +41,9 @@ class RandomSearch:
     ranges: ActionRanges = field(default_factory=paper_ranges)
     objective: str = "max_success"
     threshold: float = 0.9  # for min_force
-    kappa: float = 1.0  # for pessimistic: mean - kappa * std of an ensemble's members
+    # for pessimistic and min_force: mean - kappa * std of an ensemble's members (one model:
+    # no spread, no effect)
+    kappa: float = 1.0
 
     def plan(self, score: ScoreFn, rng: np.random.Generator, current: np.ndarray | None = None,
              bounds: Bounds | None = None) -> Decision:  # fmt: skip
@@ -49,7 +51,7 @@ class RandomSearch:
         range is sampled as in the paper; ``bounds``: (low, high) inside it, where given)."""
         cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges, bounds)
         p = score(cands)
-        kwargs = {"min_force": {"threshold": self.threshold},
+        kwargs = {"min_force": {"threshold": self.threshold, "kappa": self.kappa},
                   "pessimistic": {"kappa": self.kappa}}.get(self.objective, {})  # fmt: skip
         return _decision(p, cands, choose(self.objective, p, cands, **kwargs), len(cands))
 

@@ -67,6 +67,7 @@ def test_an_ensembles_gentlest_grasp_is_one_its_members_agree_on():
                         [0.76, 0.92, 0.99]])  # fmt: skip
     assert choose("min_force", members, cands, threshold=0.9, kappa=0.0) == 0  # the mean's
     assert choose("min_force", members, cands, threshold=0.9, kappa=1.0) == 1
+
     def score(c):  # below 6 N the two members disagree (mean 0.92), above it both say 0.95
         return np.stack([np.where(c[:, 4] < 6, m, 0.95) for m in (1.0, 0.84)])
 

@@ -201,3 +201,23 @@ def test_subset_keeps_the_order_and_names_the_source(test_objects):
         test_objects.subset(["teapot"])
     with pytest.raises(ValueError, match="at least one"):
         test_objects.subset([])
+
+
+def test_the_rulebook_objects_are_new_and_as_their_tool_writes_them():
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    sys.path.insert(0, str(root / "tools"))
+    try:
+        from rulebook_objects import OUT, rulebook_yaml
+    finally:
+        sys.path.remove(str(root / "tools"))
+    assert OUT.read_text() == rulebook_yaml()  # regenerated, not edited by hand
+    new = load_object_set(str(OUT))
+    built_in = {o.name for s in ("train", "easy", "hard") for o in load_object_set(s).objects}
+    assert len(new.objects) == 11 and not {o.name for o in new.objects} & built_in
+    boule = new.get("petanque_boule")
+    assert boule.mass_kg == 0.725 and boule.size == (0.0375,)  # the FIPJP rule's middle
+    aa = new.get("aa_cell")
+    assert aa.shape == "compound"  # 50.5 mm long, 14.5 mm across: it lies

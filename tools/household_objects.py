@@ -36,6 +36,7 @@ from regrasp.sim.compliance import softness_of
 FRICTION = {"paper": 0.38, "plastic": 0.37, "metal": 0.23, "wood": 0.31, "felt": 0.79,
             "hard_ball": 0.25, "foam": 1.1, "glass": 0.30}  # fmt: skip
 MODULUS_PA = {"foam": 3.0e5}  # by material, where a row gives none
+RUBBER_BALL_PA = 6.99e5  # its rubber ball
 GLOSSY = {"plastic", "metal", "hard_ball"}
 MAX_STANDING_M = 0.22
 LYING_X = [0.7071068, 0.0, 0.7071068, 0.0]  # an authored z axis turned onto x
@@ -77,8 +78,8 @@ ROWS = [
     ("flat_screwdriver", "screwdriver", (31, 215), 98.4, "plastic", None, None),  # YCB 044
     ("softball", "sphere", (96,), 191, "felt", None, None),  # YCB 054
     ("baseball", "sphere", (80,), 138, "felt", None, None),  # YCB 055
-    ("tennis_ball_ycb", "sphere", (64.7,), 58, "felt", None, 6.99e5),  # YCB 056
-    ("racquetball", "sphere", (55.3,), 41, "felt", None, 6.99e5),  # YCB 057
+    ("tennis_ball_ycb", "sphere", (64.7,), 58, "felt", None, RUBBER_BALL_PA),  # YCB 056
+    ("racquetball", "sphere", (55.3,), 41, "felt", None, RUBBER_BALL_PA),  # YCB 057
     ("golf_ball_ycb", "sphere", (42.7,), 46, "hard_ball", None, None),  # YCB 058
     ("foam_brick", "box", (50, 75, 50), 28, "foam", None, None),  # YCB 061
     ("dice", "box", (16.2, 16.2, 16.2), 5.2, "plastic", None, None),  # YCB 062
@@ -97,7 +98,7 @@ ROWS = [
     ("toy_cube", "box", (31, 31, 31), 12.2, "plastic", 0.31, None),  # T4.1 3
     ("can", "cyl", (65.8, 115.6), 368.0, "metal", 0.23, None),  # T4.1 4
     ("tissue_pack", "box", (107, 53, 25), 25.7, "paper", 0.35, None),  # T4.1 5
-    ("tennis_ball", "sphere", (66,), 58.4, "felt", 0.79, 6.99e5),  # T4.1 6
+    ("tennis_ball", "sphere", (66,), 58.4, "felt", 0.79, RUBBER_BALL_PA),  # T4.1 6
     ("paper_ball", "ellipsoid", (68, 58, 46), 5.0, "paper", 0.75, 3.0e5),  # T4.1 7
     ("sharpener", "box", (36.6, 36.6, 57), 24.4, "plastic", 0.44, None),  # T4.1 8
     ("remote_control", "box", (165, 50, 40), 145.9, "plastic", 0.40, None),  # T4.1 9

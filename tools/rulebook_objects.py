@@ -21,7 +21,7 @@ rule's range where it gives one):
 Friction and softness follow the training objects' rules by material
 (tools/household_objects.py): smooth plastic 0.37 (the balls of plastic or resin and the
 cells' plastic wrap; the billiard ball takes the hard balls' 0.25, the boule steel's 0.23),
-rubber balls 1.1 with the rubber ball's Young's modulus 7e5 Pa; cells taller than three
+rubber balls 1.1 with the rubber ball's Young's modulus (7e5 Pa); cells taller than three
 diameters lie, as anyone puts them down. Colours are drawn from each name, independently of
 every physical property.
 """
@@ -32,13 +32,12 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from household_objects import household_object
+from household_objects import RUBBER_BALL_PA, household_object
 from make_object_sets import colour
 
 from regrasp.sim.objects import name_seed
 
 OUT = Path(__file__).resolve().parents[1] / "docs/objects/rulebook.yaml"
-RUBBER_BALL_PA = 7.0e5  # GelSight-lab/TactileEstimateModulus, its rubber ball
 
 # (name, kind, dimensions in mm, mass in g, material, measured friction, Young's modulus in Pa)
 ROWS = [

@@ -28,8 +28,7 @@ def run(n_trials: int, workers: int, shard_trials: int) -> dict:
     cfg = CollectConfig(objects="train", seed=123, shard_trials=shard_trials)
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        summary = collect(objects, n_trials, Path(tmp) / "d", cfg, workers=workers,
-                          progress=False)  # fmt: skip
+        summary = collect(objects, n_trials, Path(tmp) / "d", cfg, workers=workers, progress=False)
         wall = time.perf_counter() - start
     s = summary.seconds
     busy = {k: s.get(k, 0.0) / s["total"] for k in ("physics", "camera", "gelsight", "writing")}

@@ -32,13 +32,17 @@ def main() -> None:
         policy = build_policy(name, args.checkpoint, "max_success", "random", 0.9)
         rng = np.random.default_rng(0)
         start = time.perf_counter()
-        eps = [run_episode(world, policy, objects.names()[i % len(objects)], rng)
-               for i in range(args.episodes)]  # fmt: skip
+        eps = [
+            run_episode(world, policy, objects.names()[i % len(objects)], rng)
+            for i in range(args.episodes)
+        ]
         wall = time.perf_counter() - start
         regrasps = np.mean([e.regrasps for e in eps])
         rate = args.episodes / wall * 3600
-        print(f"{policy.name}: {args.episodes} episodes in {wall:.0f} s = {rate:,.0f} trials/h "
-              f"({regrasps:.1f} regrasps each)")  # fmt: skip
+        print(
+            f"{policy.name}: {args.episodes} episodes in {wall:.0f} s = {rate:,.0f} trials/h "
+            f"({regrasps:.1f} regrasps each)"
+        )
 
 
 if __name__ == "__main__":

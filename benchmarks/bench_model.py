@@ -29,7 +29,8 @@ import torch
 from regrasp.model.config import model_config, resolve_precision
 from regrasp.model.network import VisuoTactileNet
 from regrasp.train.config import TRAIN_PRESETS, TrainConfig
-from regrasp.train.loop import optimizer, train, train_step
+from regrasp.train.loop import train, train_step
+from regrasp.train.setup import optimizer
 
 PAPER_EXAMPLES = 9000 * 16
 PRECISION_NAMES = ("fp32", "bf16")
@@ -37,9 +38,15 @@ PRECISION_NAMES = ("fp32", "bf16")
 
 def batch(n: int, device: torch.device) -> dict:
     g = torch.Generator().manual_seed(0)
-    out = {k: torch.randint(0, 256, (n, 120, 160, 3), dtype=torch.uint8, generator=g)
-           for k in ("tactile_left", "tactile_right", "tactile_left_background",
-                     "tactile_right_background")}  # fmt: skip
+    out = {
+        k: torch.randint(0, 256, (n, 120, 160, 3), dtype=torch.uint8, generator=g)
+        for k in (
+            "tactile_left",
+            "tactile_right",
+            "tactile_left_background",
+            "tactile_right_background",
+        )
+    }
     out["rgb"] = torch.randint(0, 256, (n, 128, 128, 3), dtype=torch.uint8, generator=g)
     out["action_vector"] = torch.randn(n, 12, generator=g)
     out["label"] = torch.randint(0, 2, (n,), generator=g).float()
@@ -66,8 +73,10 @@ def bench(preset: str, device: torch.device, repeats: int) -> dict:
         model.to(device, memory_format=torch.channels_last).train()
         opt = optimizer(TrainConfig(), model.parameters())
         gen = torch.Generator().manual_seed(0)
-        steps[precision] = (model, lambda m=model, o=opt, p=precision, g=gen:
-                            train_step(m, o, b16, g, p, device))  # fmt: skip
+        steps[precision] = (
+            model,
+            lambda m=model, o=opt, p=precision, g=gen: train_step(m, o, b16, g, p, device),
+        )
     times: dict[str, list[float]] = {p: [] for p in PRECISION_NAMES}
     for r in range(repeats + 1):  # the first round warms up
         for precision, (_, step) in steps.items():
@@ -112,8 +121,14 @@ def collected(tmp: str, trials: int) -> Path:
     from regrasp.sim.objects import load_object_set
 
     folder = Path(tmp) / "data"
-    collect(load_object_set("train"), trials, folder, CollectConfig(objects="train", seed=7),
-            workers=2, progress=False)  # fmt: skip
+    collect(
+        load_object_set("train"),
+        trials,
+        folder,
+        CollectConfig(objects="train", seed=7),
+        workers=2,
+        progress=False,
+    )
     return folder
 
 
@@ -133,22 +148,35 @@ def main() -> None:
             data = args.data or collected(tmp, 200)
             e2e = end_to_end(data, args.train_iterations)
     if args.json:
-        print(json.dumps({"device": str(device), "threads": torch.get_num_threads(),
-                          "results": results, "train_end_to_end": e2e}, indent=2))  # fmt: skip
+        print(
+            json.dumps(
+                {
+                    "device": str(device),
+                    "threads": torch.get_num_threads(),
+                    "results": results,
+                    "train_end_to_end": e2e,
+                },
+                indent=2,
+            )
+        )
         return
     print(f"device {device}, {torch.get_num_threads()} threads")
     for r in results:
-        print(f"{r['preset']:>6}: {r['backbone']} at {r['input_px']} px, {r['params_m']:.1f} M "
-              f"params: train {r['train_examples_per_s_fp32']:.1f} examples/s float32, "
-              f"{r['train_examples_per_s_bf16']:.1f} bfloat16 ({r['bf16_train_speedup']:.2f}x); "
-              f"inference {r['inference_ms_per_example_batch16']:.1f} ms/example in batches of "
-              f"16, {r['inference_ms_single']:.1f} ms alone")  # fmt: skip
+        print(
+            f"{r['preset']:>6}: {r['backbone']} at {r['input_px']} px, {r['params_m']:.1f} M "
+            f"params: train {r['train_examples_per_s_fp32']:.1f} examples/s float32, "
+            f"{r['train_examples_per_s_bf16']:.1f} bfloat16 ({r['bf16_train_speedup']:.2f}x); "
+            f"inference {r['inference_ms_per_example_batch16']:.1f} ms/example in batches of "
+            f"16, {r['inference_ms_single']:.1f} ms alone"
+        )
     if e2e:
-        print(f"regrasp train, cpu preset, {e2e['iterations']} iterations: "
-              f"{e2e['examples_per_s_fp32']:.0f} examples/s float32, "
-              f"{e2e['examples_per_s_bf16']:.0f} bfloat16 (auto: {e2e['default_precision']}); "
-              f"the paper's 9,000 x 16: {e2e['paper_schedule_min_fp32']:.1f} / "
-              f"{e2e['paper_schedule_min_bf16']:.1f} min")  # fmt: skip
+        print(
+            f"regrasp train, cpu preset, {e2e['iterations']} iterations: "
+            f"{e2e['examples_per_s_fp32']:.0f} examples/s float32, "
+            f"{e2e['examples_per_s_bf16']:.0f} bfloat16 (auto: {e2e['default_precision']}); "
+            f"the paper's 9,000 x 16: {e2e['paper_schedule_min_fp32']:.1f} / "
+            f"{e2e['paper_schedule_min_bf16']:.1f} min"
+        )
 
 
 if __name__ == "__main__":

@@ -61,8 +61,10 @@ def main() -> None:
     if args.json:
         print(json.dumps({"states": len(states), "median_gap": table}))
         return
-    print(f"{len(states)} held-out contact states x {args.seeds} seeds; median gap to the best "
-          "predicted success found (lower is better)")  # fmt: skip
+    print(
+        f"{len(states)} held-out contact states x {args.seeds} seeds; median gap to the best "
+        "predicted success found (lower is better)"
+    )
     print("| evaluations | random search | CEM (4 iterations) |")
     print("|---|---|---|")
     for n in BUDGETS:

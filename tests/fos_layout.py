@@ -21,8 +21,13 @@ GELSIGHT_HW = (480, 640)
 STAGES = ("before", "during", "after")
 
 
-def fos_record(rng: np.random.Generator, name: str, gripping: bool,
-               kinect_hw=KINECT_HW, gelsight_hw=GELSIGHT_HW) -> dict:  # fmt: skip
+def fos_record(
+    rng: np.random.Generator,
+    name: str,
+    gripping: bool,
+    kinect_hw=KINECT_HW,
+    gelsight_hw=GELSIGHT_HW,
+) -> dict:
     """One grasp: smooth images (they compress), a bright contact patch on both gels during
     the grasp and, when it held, after the lift."""
     h, w = gelsight_hw
@@ -44,21 +49,37 @@ def fos_record(rng: np.random.Generator, name: str, gripping: bool,
 def write_fos_file(path: Path, records: list[dict]) -> Path:
     """``records`` (dicts of the dataset's keys) as deepdish writes a list of them."""
     with h5py.File(path, "w") as f:
-        f.attrs.update({"CLASS": np.bytes_(b"GROUP"), "VERSION": np.bytes_(b"1.0"),
-                        "PYTABLES_FORMAT_VERSION": np.bytes_(b"2.1"),
-                        "DEEPDISH_IO_VERSION": np.int64(12),
-                        "DEEPDISH_IO_DEEPDISH_IO_UNPACK": np.uint8(1)})  # fmt: skip
+        f.attrs.update(
+            {
+                "CLASS": np.bytes_(b"GROUP"),
+                "VERSION": np.bytes_(b"1.0"),
+                "PYTABLES_FORMAT_VERSION": np.bytes_(b"2.1"),
+                "DEEPDISH_IO_VERSION": np.int64(12),
+                "DEEPDISH_IO_DEEPDISH_IO_UNPACK": np.uint8(1),
+            }
+        )
         data = f.create_group("data")
-        data.attrs.update({"CLASS": np.bytes_(b"GROUP"), "VERSION": np.bytes_(b"1.0"),
-                           "TITLE": np.bytes_(f"list:{len(records)}".encode())})  # fmt: skip
+        data.attrs.update(
+            {
+                "CLASS": np.bytes_(b"GROUP"),
+                "VERSION": np.bytes_(b"1.0"),
+                "TITLE": np.bytes_(f"list:{len(records)}".encode()),
+            }
+        )
         for i, rec in enumerate(records):
             g = data.create_group(f"i{i}")
-            g.attrs.update({"CLASS": np.bytes_(b"GROUP"), "VERSION": np.bytes_(b"1.0"),
-                            "TITLE": np.bytes_(f"dict:{len(rec)}".encode())})  # fmt: skip
+            g.attrs.update(
+                {
+                    "CLASS": np.bytes_(b"GROUP"),
+                    "VERSION": np.bytes_(b"1.0"),
+                    "TITLE": np.bytes_(f"dict:{len(rec)}".encode()),
+                }
+            )
             for key, value in rec.items():
                 if isinstance(value, np.ndarray):
-                    d = g.create_dataset(key, data=value, compression="gzip",
-                                         compression_opts=9, shuffle=True)  # fmt: skip
+                    d = g.create_dataset(
+                        key, data=value, compression="gzip", compression_opts=9, shuffle=True
+                    )
                     d.attrs.update({"CLASS": np.bytes_(b"CARRAY"), "VERSION": np.bytes_(b"1.1")})
                 elif isinstance(value, bool):
                     g.attrs[key] = np.uint8(value)
@@ -67,13 +88,17 @@ def write_fos_file(path: Path, records: list[dict]) -> Path:
     return path
 
 
-def write_fos_folder(folder: Path, objects: list[str], per_object: int, files: int = 2,
-                     seed: int = 0, **sizes) -> list[dict]:  # fmt: skip
+def write_fos_folder(
+    folder: Path, objects: list[str], per_object: int, files: int = 2, seed: int = 0, **sizes
+) -> list[dict]:
     """``per_object`` grasps of each object, alternately held and dropped, spread over
     ``files`` files calandra_corl2017_000.h5, ...; returns the records in trial order."""
     rng = np.random.default_rng(seed)
-    records = [fos_record(rng, name, (k + j) % 2 == 0, **sizes)
-               for k, name in enumerate(objects) for j in range(per_object)]  # fmt: skip
+    records = [
+        fos_record(rng, name, (k + j) % 2 == 0, **sizes)
+        for k, name in enumerate(objects)
+        for j in range(per_object)
+    ]
     folder.mkdir(parents=True, exist_ok=True)
     step = -(-len(records) // files)
     for i in range(files):

@@ -33,8 +33,16 @@ import numpy as np
 
 from regrasp.sim.compliance import softness_of
 
-FRICTION = {"paper": 0.38, "plastic": 0.37, "metal": 0.23, "wood": 0.31, "felt": 0.79,
-            "hard_ball": 0.25, "foam": 1.1, "glass": 0.30}  # fmt: skip
+FRICTION = {
+    "paper": 0.38,
+    "plastic": 0.37,
+    "metal": 0.23,
+    "wood": 0.31,
+    "felt": 0.79,
+    "hard_ball": 0.25,
+    "foam": 1.1,
+    "glass": 0.30,
+}
 MODULUS_PA = {"foam": 3.0e5}  # by material, where a row gives none
 RUBBER_BALL_PA = 6.99e5  # its rubber ball
 GLOSSY = {"plastic", "metal", "hard_ball"}
@@ -121,8 +129,7 @@ def _r(values) -> list[float]:
 
 
 def _cylinder_part(diameter_mm: float, length_mm: float, pos=(0, 0, 0), lying=False) -> dict:
-    part = {"shape": "cylinder", "size": _r([diameter_mm / 2000, length_mm / 2000]),
-            "pos": _r(pos)}  # fmt: skip
+    part = {"shape": "cylinder", "size": _r([diameter_mm / 2000, length_mm / 2000]), "pos": _r(pos)}
     if lying:
         part["quat"] = LYING_X
     return part
@@ -158,8 +165,10 @@ def _compound(kind: str, d: tuple) -> list[dict]:
     # a screwdriver lying: a handle (40% of the length) and a 6 mm shaft
     handle = 0.4 * d[1] / 1000
     shaft = d[1] / 1000 - handle
-    return [_cylinder_part(d[0], handle * 1000, (-shaft / 2, 0, 0), True),
-            _cylinder_part(6, shaft * 1000, (handle / 2, 0, 0), True)]  # fmt: skip
+    return [
+        _cylinder_part(d[0], handle * 1000, (-shaft / 2, 0, 0), True),
+        _cylinder_part(6, shaft * 1000, (handle / 2, 0, 0), True),
+    ]
 
 
 def household_object(row: tuple) -> dict:
@@ -168,8 +177,12 @@ def household_object(row: tuple) -> dict:
     if kind in ("cyl", "capsule"):
         lying = kind == "capsule" or d[1] / 1000 > MAX_STANDING_M or d[1] > 3 * d[0]
         if kind == "capsule":
-            part = {"shape": "capsule", "size": _r([d[0] / 2000, (d[1] - d[0]) / 2000]),
-                    "pos": [0, 0, 0], "quat": LYING_X}  # fmt: skip
+            part = {
+                "shape": "capsule",
+                "size": _r([d[0] / 2000, (d[1] - d[0]) / 2000]),
+                "pos": [0, 0, 0],
+                "quat": LYING_X,
+            }
         else:
             part = _cylinder_part(d[0], d[1], lying=lying)
         if lying:
@@ -210,8 +223,10 @@ def _centre_of_mass(parts: list[dict]) -> np.ndarray:
 def _bounds(parts: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     from regrasp.sim.objects import ObjectSpec, PartSpec
 
-    specs = tuple(PartSpec(p["shape"], tuple(p["size"]), tuple(p["pos"]),
-                           tuple(p.get("quat", (1, 0, 0, 0)))) for p in parts)  # fmt: skip
+    specs = tuple(
+        PartSpec(p["shape"], tuple(p["size"]), tuple(p["pos"]), tuple(p.get("quat", (1, 0, 0, 0))))
+        for p in parts
+    )
     return ObjectSpec("parts", "compound", (), 1.0, 1.0, parts=specs).bounds_m()
 
 

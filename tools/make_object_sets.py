@@ -28,8 +28,13 @@ LYING = [0.7071068, 0.0, 0.7071068, 0.0]  # z axis turned onto x
 # Young's moduli of the soft test objects (GelSight-lab/TactileEstimateModulus,
 # data/dataset_objects_and_compliance.csv: foam_banana, sponge dry, stuffed_animal, the rubber
 # fake_bear (a solid rubber toy: a hollow duck is softer), squishy_animal).
-MODULUS_PA = {"foam": 3.0e5, "dry_sponge": 4.5e5, "stuffed_animal": 1.0e4, "rubber_toy": 6.37e5,
-              "squishy_toy": 1.3e4}  # fmt: skip
+MODULUS_PA = {
+    "foam": 3.0e5,
+    "dry_sponge": 4.5e5,
+    "stuffed_animal": 1.0e4,
+    "rubber_toy": 6.37e5,
+    "squishy_toy": 1.3e4,
+}
 
 
 def r3(values) -> list[float]:
@@ -73,24 +78,46 @@ def colour(rng: np.random.Generator) -> list[float]:
 # the water bottle (its label and cap) and the spice jar (its contents). Training objects are
 # household objects: tools/household_objects.py.
 MATERIAL = {
-    "green_tea_cup": "glossy", "soda_can": "glossy", "tennis_tin": "glossy",
-    "spice_jar": "glossy", "water_bottle": "glossy", "lotion_bottle": "glossy",
-    "slippery_bottle": "glossy", "rubber_duck": "glossy", "mug": "glossy", "marker": "glossy",
-    "glue_stick": "glossy", "top_heavy_can": "glossy",
-}  # fmt: skip
+    "green_tea_cup": "glossy",
+    "soda_can": "glossy",
+    "tennis_tin": "glossy",
+    "spice_jar": "glossy",
+    "water_bottle": "glossy",
+    "lotion_bottle": "glossy",
+    "slippery_bottle": "glossy",
+    "rubber_duck": "glossy",
+    "mug": "glossy",
+    "marker": "glossy",
+    "glue_stick": "glossy",
+    "top_heavy_can": "glossy",
+}
 
 
 # The test objects' friction, from the same measured table as the training objects' (by
 # surface: tools/household_objects.py). Two keep their own: the slippery bottle (0.15, the
 # object's defining property) and the rock (0.3); neither has a measurement.
 SURFACE = {
-    "green_tea_cup": "glass", "soda_can": "metal", "foam_block": "foam", "snack_box": "paper",
-    "tennis_tin": "metal", "toy_ball": "plastic", "spice_jar": "glass", "sponge": "foam",
-    "water_bottle": "plastic", "lotion_bottle": "plastic", "paper_cup": "paper",
-    "hammer": "wood", "plush_toy": "felt", "small_die": "plastic", "rubber_duck": "foam",
-    "mug": "glass", "marker": "plastic", "glue_stick": "plastic", "top_heavy_can": "metal",
+    "green_tea_cup": "glass",
+    "soda_can": "metal",
+    "foam_block": "foam",
+    "snack_box": "paper",
+    "tennis_tin": "metal",
+    "toy_ball": "plastic",
+    "spice_jar": "glass",
+    "sponge": "foam",
+    "water_bottle": "plastic",
+    "lotion_bottle": "plastic",
+    "paper_cup": "paper",
+    "hammer": "wood",
+    "plush_toy": "felt",
+    "small_die": "plastic",
+    "rubber_duck": "foam",
+    "mug": "glass",
+    "marker": "plastic",
+    "glue_stick": "plastic",
+    "top_heavy_can": "metal",
     "stress_ball": "foam",
-}  # fmt: skip
+}
 
 
 def _finish(objs: list[dict], rng: np.random.Generator) -> list[dict]:
@@ -306,12 +333,22 @@ def main() -> None:
     train = household_objects()
     for obj in train:
         obj["rgba"] = name_colour(obj["name"])
-    dump("train", train, f"{len(train)} household training objects with published sizes and "
-         "masses (tools/household_objects.py).")  # fmt: skip
-    dump("easy", easy_objects(np.random.default_rng([2018, 1])),
-         "11 'Easy' test objects with the paper's masses.")  # fmt: skip
-    dump("hard", hard_objects(np.random.default_rng([2018, 2])),
-         "11 'Hard' test objects with the paper's masses.")  # fmt: skip
+    dump(
+        "train",
+        train,
+        f"{len(train)} household training objects with published sizes and "
+        "masses (tools/household_objects.py).",
+    )
+    dump(
+        "easy",
+        easy_objects(np.random.default_rng([2018, 1])),
+        "11 'Easy' test objects with the paper's masses.",
+    )
+    dump(
+        "hard",
+        hard_objects(np.random.default_rng([2018, 2])),
+        "11 'Hard' test objects with the paper's masses.",
+    )
 
 
 if __name__ == "__main__":

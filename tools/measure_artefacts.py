@@ -68,8 +68,12 @@ def measure(world: World, name: str, starts: int) -> dict:
             dist, kinetic = _close_displacement(world, settled, force_n)
             moved.append(dist)
             energy.append(kinetic)
-    cm = {"settle_cm": settle, "approach_cm": pushed, "close_10n_cm": close10,
-          "close_25n_cm": close25}  # fmt: skip
+    cm = {
+        "settle_cm": settle,
+        "approach_cm": pushed,
+        "close_10n_cm": close10,
+        "close_25n_cm": close25,
+    }
     out = {k: round(float(np.max(v)) * 100, 1) for k, v in cm.items()}
     out["close_peak_mj"] = round(float(np.max(energy)) * 1000, 2)
     return out
@@ -90,13 +94,23 @@ def main() -> None:
     if args.json:
         print(json.dumps(results, indent=2))
         return
-    print("| set | object | settling | approach | close 10 N | close 25 N | close, peak KE (mJ) |"
-          "  (largest, cm)")  # fmt: skip
+    print(
+        "| set | object | settling | approach | close 10 N | close 25 N | close, peak KE (mJ) |"
+        "  (largest, cm)"
+    )
     print("|---|---|---|---|---|---|---|")
     for set_name, rows in results.items():
         for name, r in rows.items():
-            cells = [r[k] for k in ("settle_cm", "approach_cm", "close_10n_cm", "close_25n_cm",
-                                    "close_peak_mj")]  # fmt: skip
+            cells = [
+                r[k]
+                for k in (
+                    "settle_cm",
+                    "approach_cm",
+                    "close_10n_cm",
+                    "close_25n_cm",
+                    "close_peak_mj",
+                )
+            ]
             print(f"| {set_name} | {name} | " + " | ".join(map(str, cells)) + " |")
 
 

@@ -24,8 +24,7 @@ from regrasp.sim.world import World
 def fit_errors_mm(world: World, name: str, starts: int) -> dict[str, list[float]]:
     """Per placement: (centre error, height error) in mm for the exact and the Kinect depth;
     NaN where the fit found nothing."""
-    out: dict[str, list[float]] = {"exact_xy": [], "kinect_xy": [], "exact_h": [],
-                                   "kinect_h": []}  # fmt: skip
+    out: dict[str, list[float]] = {"exact_xy": [], "kinect_xy": [], "exact_h": [], "kinect_h": []}
     top = resting_extent_m(world.objects.get(name))[1]
     for t in range(starts):
         rng = episode_rng(0, name, t)
@@ -50,8 +49,10 @@ def main() -> None:
     p.add_argument("--objects", nargs="+", default=["easy", "hard"])
     p.add_argument("--starts", type=int, default=5)
     args = p.parse_args()
-    print("| set | object | material | centre error exact / Kinect (median, max mm) | "
-          "height error exact / Kinect (median mm) | no fit (Kinect) |")  # fmt: skip
+    print(
+        "| set | object | material | centre error exact / Kinect (median, max mm) | "
+        "height error exact / Kinect (median mm) | no fit (Kinect) |"
+    )
     print("|---|---|---|---|---|---|")
     pooled: dict[str, list[float]] = {}
     for set_name in args.objects:
@@ -67,16 +68,20 @@ def main() -> None:
                 return "-" if np.all(np.isnan(v)) else f"{fn(v):.1f}"
 
             misses = int(np.isnan(e["kinect_xy"]).sum())
-            print(f"| {set_name} | {name} | {objects.get(name).material} | "
-                  f"{med('exact_xy')}, {med('exact_xy', np.nanmax)} / {med('kinect_xy')}, "
-                  f"{med('kinect_xy', np.nanmax)} | {med('exact_h')} / {med('kinect_h')} | "
-                  f"{misses}/{args.starts} |")  # fmt: skip
+            print(
+                f"| {set_name} | {name} | {objects.get(name).material} | "
+                f"{med('exact_xy')}, {med('exact_xy', np.nanmax)} / {med('kinect_xy')}, "
+                f"{med('kinect_xy', np.nanmax)} | {med('exact_h')} / {med('kinect_h')} | "
+                f"{misses}/{args.starts} |"
+            )
         world.close_renderer()
     for kind in ("exact", "kinect"):
         xy = np.asarray(pooled[f"{kind}_xy"])
-        print(f"all, {kind}: centre error median {np.nanmedian(xy):.1f} mm, 90th percentile "
-              f"{np.nanpercentile(xy, 90):.1f} mm, max {np.nanmax(xy):.1f} mm, "
-              f"no fit {int(np.isnan(xy).sum())}/{len(xy)}")  # fmt: skip
+        print(
+            f"all, {kind}: centre error median {np.nanmedian(xy):.1f} mm, 90th percentile "
+            f"{np.nanpercentile(xy, 90):.1f} mm, max {np.nanmax(xy):.1f} mm, "
+            f"no fit {int(np.isnan(xy).sum())}/{len(xy)}"
+        )
 
 
 if __name__ == "__main__":

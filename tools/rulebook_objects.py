@@ -59,8 +59,11 @@ def rulebook_objects() -> list[dict]:
 
 
 def rulebook_yaml() -> str:
-    return set_text(rulebook_objects(), "11 objects at rule-book and datasheet sizes and "
-                    "masses, in no built-in set.", "tools/rulebook_objects.py")  # fmt: skip
+    return set_text(
+        rulebook_objects(),
+        "11 objects at rule-book and datasheet sizes and masses, in no built-in set.",
+        "tools/rulebook_objects.py",
+    )
 
 
 def main() -> None:

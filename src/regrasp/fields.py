@@ -21,8 +21,13 @@ POSE = "pose"  # gripper x, y, z (m), yaw (rad)
 FORCE = "force"  # commanded grasping force (N), 0 with open fingers
 OBSERVATION_KEYS = (RGB, DEPTH, *TACTILE.values(), *TACTILE_BACKGROUND.values(), POSE, FORCE)
 # The images a state is made of (stored in the dataset, read by the network).
-IMAGE_FIELDS = (RGB, TACTILE["left"], TACTILE["right"], TACTILE_BACKGROUND["left"],
-                TACTILE_BACKGROUND["right"])  # fmt: skip
+IMAGE_FIELDS = (
+    RGB,
+    TACTILE["left"],
+    TACTILE["right"],
+    TACTILE_BACKGROUND["left"],
+    TACTILE_BACKGROUND["right"],
+)
 
 # ... and an example of the dataset (with POSE and the IMAGE_FIELDS).
 ACTION = "action"  # dx, dy, dz (m), dyaw (rad), force change (N)

@@ -62,13 +62,28 @@ def save_figure(fig, path: Path, dpi: int = 110) -> None:
 # Output folders carry a marker naming the command that made them; another command, or one
 # writing into a non-empty folder it did not make, is refused unless forced.
 KIND_FILE = ".regrasp-kind"
-FOLDER_KINDS = ("collection", "training", "crossval", "evaluation", "oracle", "min_force",
-                "analysis", "demo", "sim_demo", "transfer", "hardware")  # fmt: skip
+FOLDER_KINDS = (
+    "collection",
+    "training",
+    "crossval",
+    "evaluation",
+    "oracle",
+    "min_force",
+    "analysis",
+    "demo",
+    "sim_demo",
+    "transfer",
+    "hardware",
+)
 # Folders written before the markers existed, recognised by the file only their kind writes
 # (a demo's: its collection, pipeline.layout).
-_LEGACY_SIGNS = {"collection": "collection.json", "training": "checkpoint.pt",
-                 "crossval": "crossval.json", "oracle": "oracle_config.json",
-                 "demo": "data/collection.json"}  # fmt: skip
+_LEGACY_SIGNS = {
+    "collection": "collection.json",
+    "training": "checkpoint.pt",
+    "crossval": "crossval.json",
+    "oracle": "oracle_config.json",
+    "demo": "data/collection.json",
+}
 
 
 def claim_folder(folder: Path, kind: str, force: bool = False) -> Path:
@@ -88,10 +103,14 @@ def claim_folder(folder: Path, kind: str, force: bool = False) -> Path:
         sign = _LEGACY_SIGNS.get(kind)
         found = kind if sign and (folder / sign).exists() else "unmarked"
     if found not in (None, kind) and not force:
-        what = ("is not empty and was not made by regrasp" if found == "unmarked"
-                else f"holds a {found} run, not a {kind} one")  # fmt: skip
-        raise RegraspError(f"{folder} {what}: choose another folder (or --force to write "
-                           "into it anyway)")  # fmt: skip
+        what = (
+            "is not empty and was not made by regrasp"
+            if found == "unmarked"
+            else f"holds a {found} run, not a {kind} one"
+        )
+        raise RegraspError(
+            f"{folder} {what}: choose another folder (or --force to write into it anyway)"
+        )
     if not folder.exists():
         _CLAIMED_NEW.append(folder)
     folder.mkdir(parents=True, exist_ok=True)

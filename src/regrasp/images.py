@@ -22,13 +22,16 @@ def rgb_uint8(image, what: str, bgr: bool = False) -> np.ndarray:
     return np.ascontiguousarray(a[:, :, ::-1] if bgr else a)
 
 
-def crop_px(image: np.ndarray, top: int = 0, bottom: int = 0, left: int = 0,
-            right: int = 0) -> np.ndarray:  # fmt: skip
+def crop_px(
+    image: np.ndarray, top: int = 0, bottom: int = 0, left: int = 0, right: int = 0
+) -> np.ndarray:
     """``image`` without that many pixels at each edge (a sensor's calibrated crop)."""
     h, w = image.shape[:2]
     if min(top, bottom, left, right) < 0 or top + bottom >= h or left + right >= w:
-        raise RegraspError(f"crop (top {top}, bottom {bottom}, left {left}, right {right} px) "
-                           f"does not fit a {h}x{w} image")  # fmt: skip
+        raise RegraspError(
+            f"crop (top {top}, bottom {bottom}, left {left}, right {right} px) "
+            f"does not fit a {h}x{w} image"
+        )
     return image[top : h - bottom, left : w - right]
 
 

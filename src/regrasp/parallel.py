@@ -35,8 +35,9 @@ def map_unordered(make: Callable, args: tuple, jobs: Iterable, workers: int) -> 
         yield from map(worker, jobs)
         return
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_init,
-                               initargs=(make, args))  # fmt: skip
+    pool = ProcessPoolExecutor(
+        min(workers, len(jobs)), mp_context=ctx, initializer=_init, initargs=(make, args)
+    )
     try:
         for future in as_completed([pool.submit(_run, job) for job in jobs]):
             yield future.result()

@@ -15,16 +15,31 @@ TEST_OBJECTS = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
 
 def test_collect_then_info_and_show(tmp_path, capsys):
     out = tmp_path / "d"
-    args = ["collect", "--objects", TEST_OBJECTS, "--trials", "2", "--out", str(out),
-            "--no-progress"]  # fmt: skip
+    args = [
+        "collect",
+        "--objects",
+        TEST_OBJECTS,
+        "--trials",
+        "2",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert main(args) == 0
     assert "added 2 trials, 6 examples (3.00 per trial)" in capsys.readouterr().out
     assert main(args) == 0
     assert "already holds all 2 trials" in capsys.readouterr().out
     assert main(["dataset", "info", str(out), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    for key in ("examples", "trials", "objects", "per_kind", "success_rate", "label_agreement",
-                "bytes"):  # fmt: skip
+    for key in (
+        "examples",
+        "trials",
+        "objects",
+        "per_kind",
+        "success_rate",
+        "label_agreement",
+        "bytes",
+    ):
         assert key in info
     assert info["examples"] == 6 and info["trials"] == 2
     assert info["per_kind"] == {"grasp": 2, "hold": 2, "release": 2, "evaluate": 0}
@@ -55,8 +70,16 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
 
 def test_collect_policy_errors_write_nothing(tmp_path, capsys):
     out = tmp_path / "onp"
-    args = ["collect", "--objects", TEST_OBJECTS, "--trials", "1", "--out", str(out),
-            "--no-progress"]  # fmt: skip
+    args = [
+        "collect",
+        "--objects",
+        TEST_OBJECTS,
+        "--trials",
+        "1",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert main([*args, "--policy", str(tmp_path / "none")]) == 2
     assert "no such checkpoint" in capsys.readouterr().err
     junk = tmp_path / "junk.pt"

@@ -8,14 +8,30 @@ from pathlib import Path
 import pytest
 
 from regrasp.cli.main import main
+from regrasp.policy.config import PolicyConfig
 
 TEST_OBJECTS = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
 
 
 def test_evaluate_cylinder_writes_table2(tmp_path, capsys):
     out = tmp_path / "ev"
-    assert main(["evaluate", "--objects", TEST_OBJECTS, "--policy", "cylinder", "--trials", "1",
-                 "--out", str(out), "--no-progress"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate",
+                "--objects",
+                TEST_OBJECTS,
+                "--policy",
+                "cylinder",
+                "--trials",
+                "1",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert "Table 2, reproduced" in capsys.readouterr().out
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["overall"]["trials"] == 6
@@ -23,7 +39,7 @@ def test_evaluate_cylinder_writes_table2(tmp_path, capsys):
         assert key in metrics["overall"] and key in metrics["per_object"]["cup"]
     assert (out / "table2.csv").is_file() and (out / "config.json").is_file()
     config = json.loads((out / "config.json").read_text())
-    assert config["precision"] == "auto" and config["scoring_precision"] is None  # no model
+    assert config["policy_config"] is None and config["scoring_precision"] is None  # no model
     # seeds are keyed by object name: the last object alone gets the same episode
     from regrasp.evaluate.run import evaluate
     from regrasp.policy.baselines import CylinderPolicy
@@ -48,7 +64,7 @@ def test_a_policy_acts_in_the_world_its_model_was_trained_in(tiny_model):
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(TEST_OBJECTS)
-    assert build_policy("learned", str(tiny_model)).sim == SimConfig()  # the data's world
+    assert build_policy(str(tiny_model)).sim == SimConfig()  # the data's world
     other = replace(SimConfig(), timestep_s=0.001)
     policy = CylinderPolicy(sim=other)
     assert world_for(objects, policy).config == other
@@ -61,8 +77,20 @@ def test_evaluate_bad_input(tmp_path, capsys):
     assert "unknown object set 'nope'" in capsys.readouterr().err
     assert main(["evaluate", "--policy", "learned", "--out", str(out)]) == 2
     assert "--checkpoint is needed by the learned policy" in capsys.readouterr().err
-    assert main(["evaluate", "--policy", "learned", "--checkpoint", str(tmp_path / "x"),
-                 "--out", str(out)]) == 2  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "learned",
+                "--checkpoint",
+                str(tmp_path / "x"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 2
+    )
     assert "no such checkpoint" in capsys.readouterr().err
     bad = tmp_path / "bad.yaml"
     bad.write_text("objects: [")
@@ -87,8 +115,21 @@ def test_min_force_experiment(small_dataset, tmp_path, capsys):
     cfg = TRAIN_PRESETS["tiny"].__class__(**{**TRAIN_PRESETS["tiny"].__dict__, "iterations": 2})
     train(small_dataset, model, "tactile_vision", "tiny", cfg, progress=False)
     out = tmp_path / "mf"
-    args = ["min-force", "--checkpoint", str(model), "--objects", TEST_OBJECTS, "--object",
-            "cup", "--trials", "2", "--out", str(out), "--threshold", "0.0"]  # fmt: skip
+    args = [
+        "min-force",
+        "--checkpoint",
+        str(model),
+        "--objects",
+        TEST_OBJECTS,
+        "--object",
+        "cup",
+        "--trials",
+        "2",
+        "--out",
+        str(out),
+        "--threshold",
+        "1e-9",
+    ]
     assert main(args) == 0
     printed = capsys.readouterr().out
     assert "| max_success |" in printed and "| min_force |" in printed and "94/100" in printed
@@ -98,25 +139,58 @@ def test_min_force_experiment(small_dataset, tmp_path, capsys):
     assert result["min_force"]["successes"] >= 1  # a 215 g cup at mu 0.8 holds at 4 N
     assert all(f == 4.0 for f in result["min_force"]["forces_n"])
     assert result["min_force"]["mean_regrasps"] == 0  # lifted on the close from open fingers
-    assert json.loads((out / "config.json").read_text())["touch_first"] is False
-    # the learned policy's options reach both objectives' policies
-    touch = tmp_path / "mf_touch"
-    assert main([*args[:-3], str(touch), "--threshold", "0.0", "--touch-first"]) == 0
-    result = json.loads((touch / "min_force.json").read_text())
+    saved = json.loads((out / "config.json").read_text())["policy_config"]
+    assert saved == {**PolicyConfig().to_dict(), "threshold": 1e-9}
+    # the recipe's fields reach both objectives' policies: never sure, one regrasp, lifted
+    never = tmp_path / "mf_never"
+    extra = ["--threshold", str(1 - 1e-9), "--max-regrasps", "1"]
+    assert main([*args[:-3], str(never), *extra]) == 0
+    result = json.loads((never / "min_force.json").read_text())
     assert all(result[o]["mean_regrasps"] == 1 for o in ("max_success", "min_force"))
-    assert json.loads((touch / "config.json").read_text())["touch_first"] is True
+    assert json.loads((never / "config.json").read_text())["policy_config"]["max_regrasps"] == 1
     assert main([*args[:6], "teapot", *args[7:]]) == 2
     assert "no object named 'teapot'" in capsys.readouterr().err
 
 
 def test_the_learned_policys_scoring_precision_is_recorded(tiny_model, tmp_path, capsys):
     out = tmp_path / "ev"
-    assert main(["evaluate", "--objects", TEST_OBJECTS, "--policy", "learned", "--checkpoint",
-                 str(tiny_model), "--precision", "bf16", "--trials", "1", "--max-regrasps", "0",
-                 "--out", str(out), "--no-progress"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate",
+                "--objects",
+                TEST_OBJECTS,
+                "--policy",
+                "learned",
+                "--checkpoint",
+                str(tiny_model),
+                "--precision",
+                "bf16",
+                "--trials",
+                "1",
+                "--max-regrasps",
+                "0",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert json.loads((out / "config.json").read_text())["scoring_precision"] == "bf16"
     with pytest.raises(SystemExit):  # argparse refuses the name before anything runs
-        main(["evaluate", "--policy", "learned", "--checkpoint", str(tiny_model),
-              "--precision", "fp16", "--out", str(tmp_path / "x")])  # fmt: skip
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "learned",
+                "--checkpoint",
+                str(tiny_model),
+                "--precision",
+                "fp16",
+                "--out",
+                str(tmp_path / "x"),
+            ]
+        )
     assert "invalid choice: 'fp16'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()

@@ -9,8 +9,19 @@ from regrasp.cli.main import main
 
 def test_train_cli_end_to_end(small_dataset, tmp_path, capsys):
     out = tmp_path / "m"
-    args = ["train", str(small_dataset), "--variant", "vision", "--preset", "tiny",
-            "--iterations", "3", "--out", str(out), "--no-progress"]  # fmt: skip
+    args = [
+        "train",
+        str(small_dataset),
+        "--variant",
+        "vision",
+        "--preset",
+        "tiny",
+        "--iterations",
+        "3",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert main(args) == 0
     assert "vision (tiny): validation accuracy" in capsys.readouterr().out
     metrics = json.loads((out / "metrics.json").read_text())
@@ -34,8 +45,21 @@ def test_train_cli_bad_input(small_dataset, tmp_path, capsys):
 
 def test_crossval_cli(small_dataset, tmp_path, capsys):
     out = tmp_path / "cv"
-    args = ["crossval", str(small_dataset), "--folds", "2", "--preset", "tiny", "--out",
-            str(out), "--variants", "tactile", "--iterations", "2", "--no-progress"]  # fmt: skip
+    args = [
+        "crossval",
+        str(small_dataset),
+        "--folds",
+        "2",
+        "--preset",
+        "tiny",
+        "--out",
+        str(out),
+        "--variants",
+        "tactile",
+        "--iterations",
+        "2",
+        "--no-progress",
+    ]
     assert main(args) == 0
     printed = capsys.readouterr().out
     assert "Tactile (+ action)" in printed and "79.34% ± 0.66%" in printed

@@ -43,8 +43,9 @@ def _attr_kinds(obj) -> dict[str, str]:
 
 
 def test_the_synthetic_layout_is_the_one_flammkuchen_writes(tmp_path):
-    ours = write_fos_file(tmp_path / "x.h5", [
-        {**{k: v for k, v in _fixture_record(0).items()}}, _fixture_record(1)])  # fmt: skip
+    ours = write_fos_file(
+        tmp_path / "x.h5", [{**{k: v for k, v in _fixture_record(0).items()}}, _fixture_record(1)]
+    )
     with h5py.File(FIXTURE) as real, h5py.File(ours) as mine:
         assert _attr_kinds(mine) == _attr_kinds(real)
         for path in ("data", "data/i0", "data/i1"):
@@ -79,10 +80,12 @@ def test_a_file_flammkuchen_wrote_imports(tmp_path):
     for i in range(2):
         rec = _fixture_record(i)
         assert np.array_equal(rows[F.RGB][i], fit_image(rec["kinectA_rgb_during"], *RGB_HW))
-        assert np.array_equal(rows[F.TACTILE["right"]][i], fit_image(rec["gelsightB_during"],
-                                                                     *TACTILE_HW))  # fmt: skip
-        assert np.array_equal(rows[F.TACTILE_BACKGROUND["left"]][i],
-                              fit_image(rec["gelsightA_before"], *TACTILE_HW))  # fmt: skip
+        assert np.array_equal(
+            rows[F.TACTILE["right"]][i], fit_image(rec["gelsightB_during"], *TACTILE_HW)
+        )
+        assert np.array_equal(
+            rows[F.TACTILE_BACKGROUND["left"]][i], fit_image(rec["gelsightA_before"], *TACTILE_HW)
+        )
 
 
 def test_documented_sizes_round_trip_across_files(tmp_path):
@@ -90,16 +93,19 @@ def test_documented_sizes_round_trip_across_files(tmp_path):
     assert records[0]["kinectA_rgb_during"].shape[:2] == KINECT_HW
     assert records[0]["gelsightA_during"].shape[:2] == GELSIGHT_HW
     assert _import(tmp_path / "src", tmp_path / "out", shard_trials=4) == 6
-    assert [p.name for p in list_shards(tmp_path / "out")] == ["shard-0000000-0004.h5",
-                                                               "shard-0000004-0002.h5"]  # fmt: skip
+    assert [p.name for p in list_shards(tmp_path / "out")] == [
+        "shard-0000000-0004.h5",
+        "shard-0000004-0002.h5",
+    ]
     rows = _rows(tmp_path / "out")
     assert rows[F.TRIAL_ID].tolist() == list(range(6))
     assert rows[F.OBJECT_NAME].astype(str).tolist() == [r["object_name"].decode() for r in records]
     assert rows[F.LABEL_SIM].tolist() == [int(r["is_gripping"]) for r in records]
     assert rows[F.LABEL_TACTILE].tolist() == rows[F.LABEL_SIM].tolist()
     for i, rec in enumerate(records):
-        assert np.array_equal(rows[F.TACTILE["left"]][i], fit_image(rec["gelsightA_during"],
-                                                                    *TACTILE_HW))  # fmt: skip
+        assert np.array_equal(
+            rows[F.TACTILE["left"]][i], fit_image(rec["gelsightA_during"], *TACTILE_HW)
+        )
         assert np.array_equal(rows[F.RGB][i], fit_image(rec["kinectA_rgb_during"], *RGB_HW))
     ds = GraspDataset(tmp_path / "out")
     assert len(ds) == 6 and not ds.has_actions()
@@ -114,8 +120,9 @@ def test_bgr_files_are_turned_to_rgb(tmp_path):
 
 
 def test_resume_keeps_finished_shards_and_redoes_broken_ones(tmp_path):
-    write_fos_folder(tmp_path / "src", ["mug", "duck"], per_object=3, kinect_hw=(54, 96),
-                     gelsight_hw=(48, 64))  # fmt: skip
+    write_fos_folder(
+        tmp_path / "src", ["mug", "duck"], per_object=3, kinect_hw=(54, 96), gelsight_hw=(48, 64)
+    )
     _import(tmp_path / "src", tmp_path / "fresh", shard_trials=2)
     _import(tmp_path / "src", tmp_path / "out", shard_trials=2)
     shards = list_shards(tmp_path / "out")
@@ -129,19 +136,27 @@ def test_resume_keeps_finished_shards_and_redoes_broken_ones(tmp_path):
         assert a.read_bytes() == b.read_bytes()
     assert (tmp_path / "out" / (shards[1].name + ".broken")).exists()
     # another source (a grasp added) or other options: refused, nothing changed
-    write_fos_folder(tmp_path / "src", ["mug", "duck", "can"], per_object=3,
-                     kinect_hw=(54, 96), gelsight_hw=(48, 64))  # fmt: skip
+    write_fos_folder(
+        tmp_path / "src",
+        ["mug", "duck", "can"],
+        per_object=3,
+        kinect_hw=(54, 96),
+        gelsight_hw=(48, 64),
+    )
     with pytest.raises(DatasetError, match="different import config"):
         _import(tmp_path / "src", tmp_path / "out", shard_trials=2)
 
 
-@pytest.mark.parametrize("damage, message", [
-    ("pickled", "stored pickled"),
-    ("no_label", "no is_gripping"),
-    ("float_image", "expected a uint8 colour image"),
-    ("gray_image", "expected an H x W x 3 colour image"),
-    ("label_2", "must be 0 or 1"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        ("pickled", "stored pickled"),
+        ("no_label", "no is_gripping"),
+        ("float_image", "expected a uint8 colour image"),
+        ("gray_image", "expected an H x W x 3 colour image"),
+        ("label_2", "must be 0 or 1"),
+    ],
+)
 def test_bad_records_are_named(tmp_path, damage, message):
     rec = _fixture_record(0)
     if damage == "no_label":
@@ -177,10 +192,16 @@ def test_cli_refuses_what_is_not_the_dataset(tmp_path, capsys):
 def real_folder(tmp_path_factory):
     """Twelve imported grasps of four objects, small images."""
     root = tmp_path_factory.mktemp("fos")
-    write_fos_folder(root / "src", ["mug", "duck", "can", "box"], per_object=3,
-                     kinect_hw=(54, 96), gelsight_hw=(48, 64))  # fmt: skip
-    assert main(["import-fos", str(root / "src"), "--out", str(root / "real"),
-                 "--no-progress"]) == 0  # fmt: skip
+    write_fos_folder(
+        root / "src",
+        ["mug", "duck", "can", "box"],
+        per_object=3,
+        kinect_hw=(54, 96),
+        gelsight_hw=(48, 64),
+    )
+    assert (
+        main(["import-fos", str(root / "src"), "--out", str(root / "real"), "--no-progress"]) == 0
+    )
     return root / "real"
 
 
@@ -188,13 +209,39 @@ def test_info_train_and_crossval_on_real_grasps(real_folder, tmp_path, capsys):
     assert main(["dataset", "info", str(real_folder)]) == 0
     assert "evaluate 12" in capsys.readouterr().out
     args = ["--preset", "tiny", "--iterations", "3", "--no-progress"]
-    assert main(["train", str(real_folder), "--variant", "tactile_vision", "--out",
-                 str(tmp_path / "t"), *args]) == 2  # fmt: skip
+    assert (
+        main(
+            [
+                "train",
+                str(real_folder),
+                "--variant",
+                "tactile_vision",
+                "--out",
+                str(tmp_path / "t"),
+                *args,
+            ]
+        )
+        == 2
+    )
     assert "lack (imported real grasps); train a no-action variant" in capsys.readouterr().err
-    assert main(["train", str(real_folder), "--variant", "tactile_no_action", "--out",
-                 str(tmp_path / "t"), *args]) == 0  # fmt: skip
-    assert main(["crossval", str(real_folder), "--folds", "2", "--out", str(tmp_path / "cv"),
-                 *args]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "train",
+                str(real_folder),
+                "--variant",
+                "tactile_no_action",
+                "--out",
+                str(tmp_path / "t"),
+                *args,
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(["crossval", str(real_folder), "--folds", "2", "--out", str(tmp_path / "cv"), *args])
+        == 0
+    )
     table = (tmp_path / "cv" / "table1.md").read_text()
     for row in ("Vision (no action)", "Tactile (no action)", "Tactile + Vision (no action)"):
         assert f"| {row} |" in table
@@ -203,15 +250,43 @@ def test_info_train_and_crossval_on_real_grasps(real_folder, tmp_path, capsys):
     assert [r["model"] for r in result["rows"]][0] == "chance" and result["paper"] == {}
 
 
-def test_evaluate_transfer_scores_real_grasps(real_folder, small_dataset, tiny_model, tmp_path,
-                                              capsys):  # fmt: skip
+def test_evaluate_transfer_scores_real_grasps(
+    real_folder, small_dataset, tiny_model, tmp_path, capsys
+):
     model = tmp_path / "sim_model"
-    assert main(["train", str(small_dataset), "--variant", "tactile_vision_no_action",
-                 "--preset", "tiny", "--iterations", "3", "--out", str(model),
-                 "--no-progress"]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "train",
+                str(small_dataset),
+                "--variant",
+                "tactile_vision_no_action",
+                "--preset",
+                "tiny",
+                "--iterations",
+                "3",
+                "--out",
+                str(model),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     out = tmp_path / "transfer"
-    assert main(["evaluate-transfer", "--checkpoint", str(model), "--data", str(real_folder),
-                 "--out", str(out)]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate-transfer",
+                "--checkpoint",
+                str(model),
+                "--data",
+                str(real_folder),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     r = json.loads((out / "transfer.json").read_text())
     assert r["grasps"] == 12 and r["objects"] == 4 and r["success_rate"] == 0.5
     assert sum(o["n"] for o in r["per_object"].values()) == 12
@@ -219,6 +294,18 @@ def test_evaluate_transfer_scores_real_grasps(real_folder, small_dataset, tiny_m
     assert lo <= r["accuracy"]["rate"] <= hi and (out / "reliability.png").is_file()
     assert "| mug | 3 |" in (out / "transfer.md").read_text()
     capsys.readouterr()
-    assert main(["evaluate-transfer", "--checkpoint", str(tiny_model), "--data",
-                 str(real_folder), "--out", str(tmp_path / "t2")]) == 2  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate-transfer",
+                "--checkpoint",
+                str(tiny_model),
+                "--data",
+                str(real_folder),
+                "--out",
+                str(tmp_path / "t2"),
+            ]
+        )
+        == 2
+    )
     assert "needs an action and a pose" in capsys.readouterr().err

@@ -75,8 +75,21 @@ def test_other_options_on_the_same_folder_are_refused(tmp_path, test_objects, sm
 def test_kill_9_loses_at_most_the_shard_in_progress(tmp_path, test_objects):
     out = tmp_path / "crash"
     exe = Path(sys.executable).with_name("regrasp")
-    cmd = [str(exe), "collect", "--objects", TEST_OBJECTS, "--trials", "8", "--out", str(out),
-           "--seed", "5", "--shard-trials", "2", "--no-progress"]  # fmt: skip
+    cmd = [
+        str(exe),
+        "collect",
+        "--objects",
+        TEST_OBJECTS,
+        "--trials",
+        "8",
+        "--out",
+        str(out),
+        "--seed",
+        "5",
+        "--shard-trials",
+        "2",
+        "--no-progress",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and len(list_shards(out) if out.exists() else []) < 2:
@@ -123,7 +136,7 @@ def _on_policy(checkpoint: Path, exploration: float) -> dict:
     from regrasp.policy.build import checked_learned_policy
 
     op = OnPolicyConfig(str(checkpoint), checkpoint_sha256(checkpoint), exploration=exploration)
-    factory = partial(checked_learned_policy, op.checkpoint, op.checkpoint_sha256)
+    factory = partial(checked_learned_policy, op.checkpoint, op.checkpoint_sha256, op.policy)
     return {"cfg": replace(CFG, on_policy=op), "policy_factory": factory}
 
 

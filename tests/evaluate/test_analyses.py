@@ -45,9 +45,13 @@ def test_sweeps_change_only_their_axis_relative_to_the_state(tiny_model, small_d
 
 def test_action_histograms_count_successful_regrasps(tmp_path):
     def ep(success, dzs):
-        return {"success": success, "actions": [
-            {"dx_m": 0.0, "dy_m": 0.01, "dz_m": dz, "dyaw_rad": 0.1, "force_n": 12.0}
-            for dz in dzs]}  # fmt: skip
+        return {
+            "success": success,
+            "actions": [
+                {"dx_m": 0.0, "dy_m": 0.01, "dz_m": dz, "dyaw_rad": 0.1, "force_n": 12.0}
+                for dz in dzs
+            ],
+        }
 
     path = tmp_path / "episodes.jsonl"
     path.write_text(

@@ -14,6 +14,7 @@ from regrasp.evaluate.oracle import OracleConfig, measure_start, part_path, run_
 from regrasp.evaluate.oracle_summary import object_stats, set_stats
 from regrasp.evaluate.run import episode_rng
 from regrasp.policy.baselines import CylinderPolicy
+from regrasp.policy.config import PolicyConfig
 from regrasp.sim.episode import (
     clip_to_workspace,
     first_grasp_pose,
@@ -44,10 +45,22 @@ def test_a_replayed_regrasp_is_the_regrasp_run_alone(world):
 
 
 def test_object_and_set_figures():
-    parts = [{"cylinder": True, "close_in_place": False, "outcomes": [True, False, False],
-              "predicted": [0.9, 0.2, 0.1], "choice_outcome": True},
-             {"cylinder": False, "close_in_place": False, "outcomes": [False, False, False],
-              "predicted": [0.5, 0.4, 0.3], "choice_outcome": False}]  # fmt: skip
+    parts = [
+        {
+            "cylinder": True,
+            "close_in_place": False,
+            "outcomes": [True, False, False],
+            "predicted": [0.9, 0.2, 0.1],
+            "choice_outcome": True,
+        },
+        {
+            "cylinder": False,
+            "close_in_place": False,
+            "outcomes": [False, False, False],
+            "predicted": [0.5, 0.4, 0.3],
+            "choice_outcome": False,
+        },
+    ]
     s = object_stats(parts)
     assert s["cylinder"] == 0.5 and s["close_in_place"] == 0.0
     assert s["random_action"] == pytest.approx(1 / 6) and s["best_of_k"] == 0.5
@@ -63,8 +76,11 @@ def test_run_resumes_and_refuses_other_settings(tmp_path, test_objects, tiny_mod
 
     sets = {"t": test_objects.subset(["cup"])}
     sha = checkpoint_sha256(tiny_model)
-    cfg = OracleConfig(starts=1, actions=2, checkpoint=str(tiny_model), checkpoint_sha256=sha)
-    factory = partial(checked_learned_policy, str(tiny_model), sha)
+    policy = PolicyConfig().to_dict()
+    cfg = OracleConfig(
+        starts=1, actions=2, checkpoint=str(tiny_model), checkpoint_sha256=sha, policy=policy
+    )
+    factory = partial(checked_learned_policy, str(tiny_model), sha, policy)
     out = tmp_path / "o"
     first = run_oracle(sets, cfg, out, policy_factory=factory, progress=False)
     part = part_path(out, "t", "cup", 0)
@@ -72,8 +88,13 @@ def test_run_resumes_and_refuses_other_settings(tmp_path, test_objects, tiny_mod
     saved = json.loads(part.read_text())
     assert len(saved["predicted"]) == 2 and isinstance(saved["choice_outcome"], bool)
     assert set(first["sets"]["t"]) >= {"headroom", "regret", "ranking_auc", "policy_choice"}
-    more = run_oracle(sets, OracleConfig(**{**cfg.to_dict(), "starts": 2}), out,
-                      policy_factory=factory, progress=False)  # fmt: skip
+    more = run_oracle(
+        sets,
+        OracleConfig(**{**cfg.to_dict(), "starts": 2}),
+        out,
+        policy_factory=factory,
+        progress=False,
+    )
     assert part.stat().st_mtime_ns == before and more["objects"]["cup"]["starts"] == 2
     for name in ("oracle.json", "oracle.md", "oracle.png"):
         assert (out / name).is_file()
@@ -81,18 +102,18 @@ def test_run_resumes_and_refuses_other_settings(tmp_path, test_objects, tiny_mod
         run_oracle(sets, OracleConfig(starts=1, actions=3), out, progress=False)
 
 
-def test_a_run_from_before_the_planner_options_resumes(tmp_path, test_objects):
-    """An oracle_config.json without the planner's keys (written before they existed) is the
-    default planner's; another planner is refused."""
+def test_a_run_from_before_a_setting_existed_resumes_with_its_default(tmp_path, test_objects):
+    """An oracle_config.json without the policy key (written before it existed) is the
+    default's; another policy config is refused rather than mixed."""
     from regrasp.evaluate.oracle import CONFIG_FILE, _prepare
 
     sets = {"t": test_objects.subset(["cup"])}
     out = tmp_path / "o"
     _prepare(out, sets, OracleConfig(starts=1, actions=2))
     saved = json.loads((out / CONFIG_FILE).read_text())
-    for key in ("objective", "search", "kappa", "trust_region"):
-        del saved["config"][key]
+    del saved["config"]["policy"]
     (out / CONFIG_FILE).write_text(json.dumps(saved))
     _prepare(out, sets, OracleConfig(starts=3, actions=2))
+    other = PolicyConfig(objective="pessimistic").to_dict()
     with pytest.raises(ValueError, match="other settings"):
-        _prepare(out, sets, OracleConfig(starts=1, actions=2, objective="pessimistic"))
+        _prepare(out, sets, OracleConfig(starts=1, actions=2, policy=other))

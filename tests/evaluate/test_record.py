@@ -38,11 +38,35 @@ def test_mp4_is_h264(tmp_path):
 
 
 def test_bad_record_input_writes_nothing(tmp_path, capsys):
-    assert main(["record", "--objects", TEST_OBJECTS, "--object", "cup", "--out",
-                 str(tmp_path / "x.avi")]) == 2  # fmt: skip
+    assert (
+        main(
+            [
+                "record",
+                "--objects",
+                TEST_OBJECTS,
+                "--object",
+                "cup",
+                "--out",
+                str(tmp_path / "x.avi"),
+            ]
+        )
+        == 2
+    )
     assert "must end in .gif or .mp4" in capsys.readouterr().err
-    assert main(["record", "--objects", TEST_OBJECTS, "--object", "teapot", "--out",
-                 str(tmp_path / "x.gif")]) == 2  # fmt: skip
+    assert (
+        main(
+            [
+                "record",
+                "--objects",
+                TEST_OBJECTS,
+                "--object",
+                "teapot",
+                "--out",
+                str(tmp_path / "x.gif"),
+            ]
+        )
+        == 2
+    )
     assert "no object named 'teapot'" in capsys.readouterr().err
     assert (
         main(

@@ -18,9 +18,13 @@ def test_wilson_interval_known_values():
 
 
 def test_aggregate_per_object_and_set_average():
-    eps = [Episode("a", True, 0, 10.0, False), Episode("a", False, 2, 20.0, False),
-           Episode("b", True, 1, 6.0, False), Episode("b", True, 3, 8.0, True),
-           Episode("b", True, 0, 4.0, False)]  # fmt: skip
+    eps = [
+        Episode("a", True, 0, 10.0, False),
+        Episode("a", False, 2, 20.0, False),
+        Episode("b", True, 1, 6.0, False),
+        Episode("b", True, 3, 8.0, True),
+        Episode("b", True, 0, 4.0, False),
+    ]
     r = aggregate(eps)
     assert r["per_object"]["a"]["successes"] == 1 and r["per_object"]["b"]["trials"] == 3
     assert r["per_object"]["a"]["mean_force_n"] == 10.0  # failures do not count

@@ -90,9 +90,11 @@ class FakeWSG50:
         if command == W.SET_FORCE_LIMIT:
             self.force_limit_n = struct.unpack("<f", payload)[0]
             return self._message(command, W.E_SUCCESS)
-        values = {W.GET_WIDTH: struct.pack("<f", self.width_mm),
-                  W.GET_FORCE: struct.pack("<f", self.force_limit_n if self.state == 4 else 0),
-                  W.GRASPING_STATE: bytes([self.state])}  # fmt: skip
+        values = {
+            W.GET_WIDTH: struct.pack("<f", self.width_mm),
+            W.GET_FORCE: struct.pack("<f", self.force_limit_n if self.state == 4 else 0),
+            W.GRASPING_STATE: bytes([self.state]),
+        }
         if command in values:
             return self._message(command, W.E_SUCCESS, values[command])
         if command in (W.STOP, W.ACK_FAULT, W.DISCONNECT):

@@ -53,8 +53,13 @@ def test_depth_points_land_in_the_table_frame(tmp_path):
     pose = camera_to_table()
     depth_mm = np.round(depth_image_m(pose) * 1000).astype(np.uint16)
     color = np.full((96, 128, 3), 80, np.uint8)
-    cam = DepthCamera(_record(tmp_path / "c", [color]), _record(tmp_path / "d", [depth_mm]),
-                      INTRINSICS, pose, (64, 64))  # fmt: skip
+    cam = DepthCamera(
+        _record(tmp_path / "c", [color]),
+        _record(tmp_path / "d", [depth_mm]),
+        INTRINSICS,
+        pose,
+        (64, 64),
+    )
     pts = cam.points()
     on_table = np.abs(pts[:, 2]) < 0.004
     on_box = np.abs(pts[:, 2] - BOX_HEIGHT) < 0.004

@@ -61,9 +61,11 @@ def test_no_part_is_no_error(gripper):
 
 def test_values_outside_the_limits_are_refused_before_sending(gripper):
     g, fake = gripper
-    for call, match in ((lambda: g.grasp(90.0), "force 90 N outside \\[5, 80\\] N"),
-                        (lambda: g.move(120.0), "width 120 mm"),
-                        (lambda: g.release(50.0, 1.0), "speed 1 mm/s")):  # fmt: skip
+    for call, match in (
+        (lambda: g.grasp(90.0), "force 90 N outside \\[5, 80\\] N"),
+        (lambda: g.move(120.0), "width 120 mm"),
+        (lambda: g.release(50.0, 1.0), "speed 1 mm/s"),
+    ):
         with pytest.raises(W.GripperError, match=match):
             call()
     assert fake.requests == []

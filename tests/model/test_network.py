@@ -14,9 +14,15 @@ from regrasp.model.network import VisuoTactileNet, load_pretrained
 
 def make_batch(n: int, seed: int = 0) -> dict:
     g = torch.Generator().manual_seed(seed)
-    batch = {k: torch.randint(0, 256, (n, 24, 32, 3), dtype=torch.uint8, generator=g)
-             for k in ("tactile_left", "tactile_right", "tactile_left_background",
-                       "tactile_right_background")}  # fmt: skip
+    batch = {
+        k: torch.randint(0, 256, (n, 24, 32, 3), dtype=torch.uint8, generator=g)
+        for k in (
+            "tactile_left",
+            "tactile_right",
+            "tactile_left_background",
+            "tactile_right_background",
+        )
+    }
     batch["rgb"] = torch.randint(0, 256, (n, 32, 32, 3), dtype=torch.uint8, generator=g)
     paper, force = torch.randn(n, 12, generator=g), torch.randn(n, 1, generator=g)
     batch["action_vector"] = torch.cat([paper, force], dim=1)  # the 12 numbers, then the force
@@ -47,9 +53,13 @@ def test_tactile_stacks_share_weights():
     m.score(m.encode_state(b), b["action_vector"]).sum().backward()
     first = m.tactile[0].weight
     assert first.grad is not None and first.grad.abs().sum() > 0
-    swapped = dict(b, tactile_left=b["tactile_right"], tactile_right=b["tactile_left"],
-                   tactile_left_background=b["tactile_right_background"],
-                   tactile_right_background=b["tactile_left_background"])  # fmt: skip
+    swapped = dict(
+        b,
+        tactile_left=b["tactile_right"],
+        tactile_right=b["tactile_left"],
+        tactile_left_background=b["tactile_right_background"],
+        tactile_right_background=b["tactile_left_background"],
+    )
     m.eval()
     feats = m.tactile(m._tactile(b, "left", None))
     feats_swapped = m.tactile(m._tactile(swapped, "right", None))
@@ -90,8 +100,9 @@ def test_no_pose_ignores_the_pose_but_not_the_motion():
     assert not torch.allclose(m(moved), base)
 
 
-@pytest.mark.parametrize("variant, reads", [("tactile_vision", False),
-                                            ("tactile_vision_force", True)])  # fmt: skip
+@pytest.mark.parametrize(
+    "variant, reads", [("tactile_vision", False), ("tactile_vision_force", True)]
+)
 def test_only_the_force_variant_reads_the_commanded_force(variant, reads):
     m, b = model(variant), make_batch(6)
     assert m.cfg.action_dim == (13 if reads else 12)
@@ -129,8 +140,9 @@ def test_tiny_model_overfits_a_tiny_dataset():
 
 
 def test_pretrained_resnet_weights_load(tmp_path):
-    cfg = replace(model_config("tiny", "tactile_vision"), backbone="resnet18", resize_px=40,
-                  crop_px=32)  # fmt: skip
+    cfg = replace(
+        model_config("tiny", "tactile_vision"), backbone="resnet18", resize_px=40, crop_px=32
+    )
     reference = torchvision.models.resnet18(weights=None)
     path = tmp_path / "resnet18.pth"
     torch.save(reference.state_dict(), path)
@@ -162,8 +174,9 @@ def test_uint8_resize_matches_the_float_path_and_keeps_image_and_background_pair
     fast, slow = resize_uint8(images, 96), resize_uint8(images, 96, fast=False)
     assert fast.dtype == slow.dtype == torch.uint8 and fast.shape == (4, 3, 96, 96)
     assert (fast.int() - slow.int()).abs().max() <= 1  # the kernels round alike
-    exact = torch.nn.functional.interpolate(images.permute(0, 3, 1, 2).float(), size=(96, 96),
-                                            mode="bilinear", antialias=True)  # fmt: skip
+    exact = torch.nn.functional.interpolate(
+        images.permute(0, 3, 1, 2).float(), size=(96, 96), mode="bilinear", antialias=True
+    )
     error = (fast.float() - exact).abs()  # only rounding (and fixed-point weights) apart
     assert error.max() < 1.01 and error.mean() < 0.3
     # Training crops at random, but an image and its own background get the same crop: an

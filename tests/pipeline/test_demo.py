@@ -8,12 +8,23 @@ from dataclasses import replace
 
 import pytest
 
-from regrasp.pipeline.demo import SCALES, DemoScale, run_demo
+from regrasp.pipeline.demo import EVALUATIONS, SCALES, DemoScale, run_demo
+from regrasp.policy.config import RECIPES
 
-TOY = DemoScale(name="toy", train_trials=30, preset="tiny", iterations=30, no_pose_iterations=20,
-                folds=5,
-                easy_objects=("green_tea_cup",), hard_objects=("marker",), eval_trials=1,
-                min_force_trials=1, on_policy_trials=6, workers=2)  # fmt: skip
+TOY = DemoScale(
+    name="toy",
+    train_trials=30,
+    preset="tiny",
+    iterations=30,
+    no_pose_iterations=20,
+    folds=5,
+    easy_objects=("green_tea_cup",),
+    hard_objects=("marker",),
+    eval_trials=1,
+    min_force_trials=1,
+    on_policy_trials=6,
+    workers=2,
+)
 
 
 @pytest.fixture(scope="module")
@@ -27,18 +38,31 @@ def demo_run(tmp_path_factory):
 def test_every_stage_writes_its_output(demo_run):
     out, page, logs = demo_run
     assert page == out / "report.html"
-    for path in ("data/COMPLETE", "dataset_grid.png", "episode.gif",
-                 "min_force/min_force.md", "min_force/min_force_hist.png",
-                 "analyses/force_sweep.png", "analyses/height_sweep.png",
-                 "analyses/action_histograms.png", "analyses/move_down.png"):  # fmt: skip
+    for path in (
+        "data/COMPLETE",
+        "dataset_grid.png",
+        "episode.gif",
+        "min_force/min_force.md",
+        "min_force/min_force_hist.png",
+        "analyses/force_sweep.png",
+        "analyses/height_sweep.png",
+        "analyses/action_histograms.png",
+        "analyses/move_down.png",
+    ):
         assert (out / path).is_file(), path
     for variant in ("tactile_vision", "vision", "no_pose"):
         m = json.loads((out / "models" / variant / "metrics.json").read_text())
         assert m["fold"] == 0 and m["folds"] == 5  # validated on objects it never saw
     for set_name in ("easy", "hard", "hard_round2"):
-        for policy in ("tactile_vision", "vision", "cylinder"):
-            m = json.loads((out / "table2" / set_name / policy / "metrics.json").read_text())
-            assert m["overall"]["trials"] == 1
+        for policy, recipe in EVALUATIONS:
+            folder = (
+                out / "table2" / set_name / (policy + ("" if recipe == "paper" else "_" + recipe))
+            )
+            m = json.loads((folder / "metrics.json").read_text())
+            config = json.loads((folder / "config.json").read_text())
+            assert m["overall"]["trials"] == 1 and config["recipe"] == recipe
+            expected = None if policy == "cylinder" else RECIPES[recipe].to_dict()
+            assert config["policy_config"] == expected and config["provenance"]["commit"]
     on_policy = json.loads((out / "data_on_policy" / "collection.json").read_text())
     assert on_policy["collect_config"]["on_policy"]["checkpoint"].endswith(
         "models/tactile_vision/checkpoint.pt"
@@ -47,7 +71,22 @@ def test_every_stage_writes_its_output(demo_run):
         config = json.loads((out / "models_round2" / variant / "config.json").read_text())
         assert config["data"] == [str(out / "data"), str(out / "data_on_policy")]
     stages = json.loads((out / "demo.json").read_text())["stages"]
-    assert "train no_pose" in stages and all(s["seconds"] >= 0 for s in stages.values())
+    expected = {
+        "collect",
+        "example images",
+        "collect on-policy",
+        "minimum force",
+        "analyses",
+        "record an episode",
+        *(f"train {v}" for v in ("tactile_vision", "vision", "no_pose")),
+    }
+    expected |= {
+        f"evaluate {s} {p}{'' if r == 'paper' else '_' + r}"
+        for s in ("easy", "hard")
+        for p, r in EVALUATIONS
+    }
+    assert expected <= set(stages)  # every stage ran and was timed
+    assert sum(s["seconds"] for s in stages.values()) > stages["collect"]["seconds"] > 0
     moves = json.loads((out / "analyses" / "analyses.json").read_text())["move_down"]
     gains = [e["gain"] for e in moves["examples"]]
     most = [g for g, e in zip(gains, moves["examples"], strict=True) if e["which"] == "most"]
@@ -58,12 +97,29 @@ def test_every_stage_writes_its_output(demo_run):
 def test_report_shows_tables_figures_and_the_episode(demo_run):
     out, page, _ = demo_run
     md = (out / "report.md").read_text()
-    for heading in ("Demo at scale **toy**", "## In short", "## Dataset",
-                    "## Trained models (first round)", "Grasping the `easy` objects",
-                    "Grasping the `hard` objects", "## Minimum-force grasps",
-                    "## Trained models (after on-policy round)",
-                    "(Table 2, models retrained with the on-policy data)",
-                    "## What the model learned", "## A recorded episode"):  # fmt: skip
+    assert md.index("## Results: the paper's and ours") < md.index("Demo at scale **toy**")
+    results = md[md.index("## Results") : md.index("Demo at scale")]
+    for row in (
+        "| easy | tactile_vision | paper |",
+        "| easy | tactile_vision | recommended |",
+        "| hard | vision | paper |",
+        "| hard | cylinder | - |",
+        "| green_tea_cup | min_force |",
+    ):
+        assert row in results, row
+    for heading in (
+        "Demo at scale **toy**",
+        "## In short",
+        "## Dataset",
+        "## Trained models (first round)",
+        "Grasping the `easy` objects",
+        "Grasping the `hard` objects",
+        "## Minimum-force grasps",
+        "## Trained models (after on-policy round)",
+        "(Table 2, models retrained with the on-policy data)",
+        "## What the model learned",
+        "## A recorded episode",
+    ):
         assert heading in md, heading
     html = page.read_text()
     for src in ("episode.gif", "analyses/move_down.png", "models/tactile_vision/reliability.png"):
@@ -85,5 +141,7 @@ def test_rerun_keeps_finished_stages_and_refuses_another_scale(demo_run):
     # the paper's sizes on two cores: its data, schedule, objects and rounds, the cpu network
     cpu, paper = SCALES["paper-cpu"], SCALES["paper"]
     assert cpu.preset == "cpu" and cpu.iterations == 9000
-    assert replace(cpu, name="paper", preset="paper", iterations=None,
-                   no_pose_iterations=None) == paper  # fmt: skip
+    assert (
+        replace(cpu, name="paper", preset="paper", iterations=None, no_pose_iterations=None)
+        == paper
+    )

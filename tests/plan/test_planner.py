@@ -41,8 +41,7 @@ def test_action_vectors_match_the_datasets_layout():
     v = action_vectors(c, pose, force_now_n=10.0)[0]
     np.testing.assert_allclose(v[:5], [0.01, -0.005, 0.002, 0.1, 2.0], rtol=1e-6)
     np.testing.assert_allclose(v[5:9], pose, rtol=1e-6)
-    np.testing.assert_allclose(v[9:12], gripper_frame_motion([0.01, -0.005, 0.002], 0.7),
-                               rtol=1e-5)  # fmt: skip
+    np.testing.assert_allclose(v[9:12], gripper_frame_motion([0.01, -0.005, 0.002], 0.7), rtol=1e-5)
     assert v[12] == 12.0  # the commanded force, for a model with use_target_force
 
 
@@ -54,7 +53,6 @@ def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
     assert max_success(p, cands) == 0
     low = np.array([0.3, 0.8, 0.2, 0.1, 0.4])
     assert min_force(low, cands, 0.9) == 1  # nobody qualifies: the most likely
-    assert choose("tradeoff", p, cands, weight=1.0) == 1
     with pytest.raises(ValueError, match="objective must be one of"):
         choose("fastest", p, cands)
 
@@ -62,9 +60,13 @@ def test_min_force_takes_the_gentlest_confident_candidate_or_falls_back():
 def test_an_ensembles_gentlest_grasp_is_one_its_members_agree_on():
     cands = np.zeros((3, 5))
     cands[:, 4] = [5, 8, 20]
-    members = np.array([[1.00, 0.93, 0.97],  # 5 N: mean 0.92, two members say 1.0 and
-                        [1.00, 0.94, 0.98],  # one says 0.76; 8 N: mean 0.93, all agree
-                        [0.76, 0.92, 0.99]])  # fmt: skip
+    members = np.array(
+        [
+            [1.00, 0.93, 0.97],  # 5 N: mean 0.92, two members say 1.0 and
+            [1.00, 0.94, 0.98],  # one says 0.76; 8 N: mean 0.93, all agree
+            [0.76, 0.92, 0.99],
+        ]
+    )
     assert choose("min_force", members, cands, threshold=0.9, kappa=0.0) == 0  # the mean's
     assert choose("min_force", members, cands, threshold=0.9, kappa=1.0) == 1
 
@@ -163,6 +165,7 @@ def test_start_support_keeps_the_result_within_one_regrasp_of_the_start():
     # already 3 cm down (outside): it may come back up, not go further down
     low, high = start_support_bounds(r, np.array([0.0, 0.0, -0.03, 0.0]))
     assert (low[2], high[2]) == (0.0, pytest.approx(0.02))
-    cem = CEMSearch(iterations=2, population=100).plan(_peaked, np.random.default_rng(0),
-                                                       bounds=(low, high))  # fmt: skip
+    cem = CEMSearch(iterations=2, population=100).plan(
+        _peaked, np.random.default_rng(0), bounds=(low, high)
+    )
     assert np.all(cem.action >= low) and np.all(cem.action <= high)

@@ -14,7 +14,10 @@ from regrasp.model.network import VisuoTactileNet
 from regrasp.plan.search import RandomSearch
 from regrasp.policy.base import Action
 from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
-from regrasp.policy.learned import LearnedPolicy
+from regrasp.policy.config import PolicyConfig
+from regrasp.policy.learned import LearnedPolicy, Phase
+
+EAGER, NEVER = 1e-9, 1 - 1e-9  # thresholds any prediction is above / no prediction reaches
 
 
 def test_cylinder_baseline_grasps_the_centroid_with_10_n(world):
@@ -34,10 +37,10 @@ def _model():
 def test_learned_policy_lifts_only_above_the_threshold(world):
     small = RandomSearch(n_random=50, n_force_sweep=10)
     rng = np.random.default_rng(1)
-    eager = LearnedPolicy(_model(), small, threshold=0.0)
+    eager = LearnedPolicy(_model(), PolicyConfig(threshold=EAGER), search=small)
     ep = run_episode(world, eager, "cup", rng, max_regrasps=5)
     assert ep.regrasps == 0 and not ep.forced_lift
-    never = LearnedPolicy(_model(), small, threshold=1.01)
+    never = LearnedPolicy(_model(), PolicyConfig(threshold=NEVER), search=small)
     ep = run_episode(world, never, "cup", np.random.default_rng(2), max_regrasps=3)
     assert ep.forced_lift and ep.regrasps == 3  # stopped by the limit, then lifted
     action = never.act(world.observe(), np.random.default_rng(3))
@@ -45,11 +48,11 @@ def test_learned_policy_lifts_only_above_the_threshold(world):
 
 
 def test_an_unsure_policy_looks_again_and_grasps_as_the_cylinder_baseline_at_its_limit(world):
-    """Never sure (threshold above 1): three regrasps, then, instead of lifting the grasp it
+    """Never sure: three regrasps, then, instead of lifting the grasp it
     doubts, a fresh look and the cylinder baseline's grasp of the new fit (centroid, 10 N)."""
     small = RandomSearch(n_random=50, n_force_sweep=10)
-    policy = LearnedPolicy(_model(), small, threshold=1.01, unsure_fallback="cylinder",
-                           fallback_after_closes=3)  # fmt: skip
+    config = PolicyConfig(threshold=NEVER, unsure_fallback="cylinder", max_regrasps=3)
+    policy = LearnedPolicy(_model(), config, search=small)
     ep = run_episode(world, policy, "cup", np.random.default_rng(2), max_regrasps=3)
     assert ep.refits == 1 and ep.regrasps == 3 and not ep.forced_lift and ep.force_n == 10.0
     assert [a["predicted_success"] is None for a in ep.actions] == [False] * 3 + [True]
@@ -59,11 +62,11 @@ def test_an_unsure_policy_looks_again_and_grasps_as_the_cylinder_baseline_at_its
     # the next episode is the learned policy's again, and the paper's rule is the default
     again = run_episode(world, policy, "cup", np.random.default_rng(3), max_regrasps=3)
     assert again.refits == 1 and [a["predicted_success"] is None for a in again.actions][0] is False
-    paper = LearnedPolicy(_model(), small, threshold=1.01)
+    paper = LearnedPolicy(_model(), PolicyConfig(threshold=NEVER), search=small)
     ep = run_episode(world, paper, "cup", np.random.default_rng(2), max_regrasps=3)
     assert ep.refits == 0 and ep.forced_lift
     with pytest.raises(ConfigError, match="unsure_fallback"):
-        LearnedPolicy(_model(), small, unsure_fallback="cylindre")
+        PolicyConfig(unsure_fallback="cylindre")
 
 
 def test_a_policy_may_look_again_only_once_an_episode(world):
@@ -73,14 +76,6 @@ def test_a_policy_may_look_again_only_once_an_episode(world):
 
     with pytest.raises(RegraspError, match="more than 1 time"):
         run_episode(world, Restless(), "cup", np.random.default_rng(0))
-
-
-def test_touch_first_lifts_only_after_a_contact_was_seen(world):
-    small = RandomSearch(n_random=50, n_force_sweep=10)
-    policy = LearnedPolicy(_model(), small, threshold=0.0, touch_first=True)
-    ep = run_episode(world, policy, "cup", np.random.default_rng(1), max_regrasps=5)
-    assert ep.regrasps == 1 and not ep.forced_lift  # closed once without lifting, then lifted
-    assert [a["lift"] for a in ep.actions] == [False, True]
 
 
 @pytest.mark.parametrize("p_stable, regrasps", [(1.0, 0), (0.0, 3)])
@@ -95,41 +90,6 @@ def test_random_baseline_regrasps_until_the_classifier_agrees(world, p_stable, r
     ep = run_episode(world, policy, "cup", np.random.default_rng(4), max_regrasps=10)
     # the first close is attempt 1; then lift the grasp at once, or after attempt 4
     assert ep.regrasps == regrasps and all(f > 0 for f in calls)
-
-
-@pytest.mark.parametrize("keep_p, best_p, margin, kept", [
-    (0.60, 0.62, 0.05, True),   # no regrasp beats keeping by more than the margin
-    (0.60, 0.62, 0.00, False),  # one does
-    (0.70, 0.62, 0.00, True),
-])  # fmt: skip
-def test_keep_unless_better_lifts_a_closed_grasp_no_regrasp_beats(keep_p, best_p, margin, kept):
-    from regrasp import fields as F
-
-    policy = LearnedPolicy(_model(), RandomSearch(n_random=50, n_force_sweep=0),
-                           lift_rule="keep_unless_better", lift_margin=margin)  # fmt: skip
-
-    def fake_score_fn(observation, members=False):
-        def score(c):
-            keep = np.all(c[:, :4] == 0, axis=1) & (c[:, 4] == 12.0)
-            return np.where(keep, keep_p, best_p)[None, :]
-
-        return score
-
-    policy.score_fn = fake_score_fn
-    closed = {F.FORCE: np.array([12.0], dtype=np.float32)}
-    action = policy.act(closed, np.random.default_rng(0))
-    assert action.keep_grasp is kept and (action.lift or not kept)
-    if kept:
-        assert not action.motion.any() and action.force_n == 12.0
-        assert action.predicted_success == pytest.approx(keep_p)
-    # open fingers: nothing to keep, the planner's regrasp closes them
-    opened = policy.act({F.FORCE: np.array([0.0], dtype=np.float32)}, np.random.default_rng(0))
-    assert not opened.keep_grasp
-    paper = LearnedPolicy(_model(), RandomSearch(n_random=50, n_force_sweep=0))
-    paper.score_fn = fake_score_fn
-    assert not paper.act(closed, np.random.default_rng(0)).keep_grasp
-    with pytest.raises(ValueError, match="lift_rule must be one of"):
-        LearnedPolicy(_model(), lift_rule="sometimes")
 
 
 def test_stay_near_start_stops_the_walk_down_the_paper_planner_makes():
@@ -150,10 +110,33 @@ def test_stay_near_start_stops_the_walk_down_the_paper_planner_makes():
             force, dz = action.force_n, dz + action.motion[2]
         return dz
 
-    paper = LearnedPolicy(_model(), RandomSearch(n_random=200, n_force_sweep=0))
-    near = LearnedPolicy(_model(), RandomSearch(n_random=200, n_force_sweep=0),
-                         stay_near_start=True)  # fmt: skip
+    search = RandomSearch(n_random=200, n_force_sweep=0)
+    paper = LearnedPolicy(_model(), search=search)
+    near = LearnedPolicy(_model(), PolicyConfig(stay_near_start=True), search=search)
     paper.score_fn = near.score_fn = fake_score_fn
     assert walk(paper) < -0.075  # four regrasps of almost -2 cm
     assert -0.0201 < walk(near) < -0.019  # one, then no lower
     assert -0.0201 < walk(near) < -0.019  # a new episode starts again from its open fingers
+
+
+def test_reset_begins_an_episode_and_start_refuses_a_second_one_without_it(world):
+    """The phases are explicit: start() after reset() gives the first pose; a second start()
+    without reset() (a runner that forgot it) is refused instead of guessed."""
+    policy = LearnedPolicy(_model(), search=RandomSearch(n_random=20, n_force_sweep=0))
+    assert policy.phase is Phase.NEW
+    ep = run_episode(world, policy, "cup", np.random.default_rng(0), max_regrasps=1)
+    assert ep.regrasps <= 1 and policy.phase is Phase.REGRASPING
+    with pytest.raises(RegraspError, match="call reset"):
+        policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], None)
+    policy.reset()
+    assert policy.phase is Phase.NEW and policy._closes == 0
+
+
+def test_an_episode_after_a_fallback_is_the_learned_policys_again(world):
+    """reset() leaves the fallen-back phase: the next episode's first regrasp is predicted."""
+    config = PolicyConfig(threshold=NEVER, unsure_fallback="cylinder", max_regrasps=1)
+    policy = LearnedPolicy(_model(), config, search=RandomSearch(n_random=20, n_force_sweep=0))
+    run_episode(world, policy, "cup", np.random.default_rng(2), max_regrasps=1)
+    assert policy.phase is Phase.FALLEN_BACK
+    policy.reset()
+    assert policy.phase is Phase.NEW

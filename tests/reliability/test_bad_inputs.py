@@ -70,13 +70,39 @@ def test_late_arguments_are_checked_before_any_work(tmp_path, capsys):
     out = tmp_path / "out"
     objects = str(Path(__file__).parents[1] / "fixtures" / "test_objects.yaml")
     for command, says in (
-        (["collect", "--objects", objects, "--trials", "2", "--seed", "-1", "--out", str(out)],
-         "--seed must be a whole number of at least 0"),
-        (["collect", "--objects", objects, "--trials", "2", "--exploration", "5", "--out",
-          str(out)], "--exploration needs --policy"),
-        (["evaluate", "--objects", objects, "--policy", "cylinder", "--max-regrasps", "-1",
-          "--out", str(out)], "--max-regrasps must be at least 0"),
-    ):  # fmt: skip
+        (
+            ["collect", "--objects", objects, "--trials", "2", "--seed", "-1", "--out", str(out)],
+            "--seed must be a whole number of at least 0",
+        ),
+        (
+            [
+                "collect",
+                "--objects",
+                objects,
+                "--trials",
+                "2",
+                "--exploration",
+                "5",
+                "--out",
+                str(out),
+            ],
+            "--exploration needs --policy",
+        ),
+        (
+            [
+                "evaluate",
+                "--objects",
+                objects,
+                "--policy",
+                "cylinder",
+                "--max-regrasps",
+                "-1",
+                "--out",
+                str(out),
+            ],
+            "--max-regrasps must be a whole number of at least 0",
+        ),
+    ):
         assert main(command) == EXIT_INPUT, command
         assert says in capsys.readouterr().err
         assert not out.exists()

@@ -44,8 +44,20 @@ def test_a_corrupt_early_chunk_is_named_by_verify_and_by_reading(copied, capsys)
     with pytest.raises(DatasetError, match=first.name):
         GraspDataset(copied)[0]
     # Resuming the collection quarantines the shard and collects its trials again, identically.
-    args = ["collect", "--objects", str(TEST_OBJECTS), "--trials", "6", "--seed", "7",
-            "--shard-trials", "3", "--out", str(copied), "--no-progress"]  # fmt: skip
+    args = [
+        "collect",
+        "--objects",
+        str(TEST_OBJECTS),
+        "--trials",
+        "6",
+        "--seed",
+        "7",
+        "--shard-trials",
+        "3",
+        "--out",
+        str(copied),
+        "--no-progress",
+    ]
     assert main(args) == 0
     err = capsys.readouterr().err
     assert "quarantined" in err and first.name in err

@@ -53,13 +53,35 @@ def test_evaluate_into_a_training_folder_is_refused_and_changes_nothing(tmp_path
     run = fileio.claim_folder(tmp_path / "model", "training")
     (run / "config.json").write_text('{"variant": "tactile_vision"}')
     before = {p.name: p.read_bytes() for p in run.iterdir()}
-    args = ["evaluate", "--objects", str(TEST_OBJECTS), "--policy", "cylinder", "--trials", "1",
-            "--out", str(run), "--no-progress"]  # fmt: skip
+    args = [
+        "evaluate",
+        "--objects",
+        str(TEST_OBJECTS),
+        "--policy",
+        "cylinder",
+        "--trials",
+        "1",
+        "--out",
+        str(run),
+        "--no-progress",
+    ]
     assert main(args) == EXIT_INPUT
     assert "holds a training run, not a evaluation one" in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in run.iterdir()} == before
-    assert main(["evaluate", "--objects", str(TEST_OBJECTS), "--policy", "cylinder",
-                 "--out", str(run / "config.json")]) == EXIT_INPUT  # fmt: skip
+    assert (
+        main(
+            [
+                "evaluate",
+                "--objects",
+                str(TEST_OBJECTS),
+                "--policy",
+                "cylinder",
+                "--out",
+                str(run / "config.json"),
+            ]
+        )
+        == EXIT_INPUT
+    )
     assert "a file, not a folder" in capsys.readouterr().err
 
 
@@ -67,8 +89,9 @@ def _tiny_tmpfs(root: Path, size: str) -> Path | None:
     """A tmpfs of ``size`` mounted at a fresh folder, or None where mounting is not allowed."""
     target = root / f"tmpfs-{uuid.uuid4().hex[:6]}"
     target.mkdir()
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(target)],
-                          capture_output=True)  # fmt: skip
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(target)], capture_output=True
+    )
     return target if done.returncode == 0 else None
 
 
@@ -117,8 +140,17 @@ def test_train_on_a_full_disk_says_so(small_dataset, tmp_path, capsys, monkeypat
         raise OSError(errno.ENOSPC, "No space left on device", str(self))
 
     monkeypatch.setattr(Path, "write_bytes", full)  # the checkpoint's writer
-    args = ["train", str(small_dataset), "--preset", "tiny", "--iterations", "2", "--out",
-            str(tmp_path / "m"), "--no-progress"]  # fmt: skip
+    args = [
+        "train",
+        str(small_dataset),
+        "--preset",
+        "tiny",
+        "--iterations",
+        "2",
+        "--out",
+        str(tmp_path / "m"),
+        "--no-progress",
+    ]
     assert main(args) == EXIT_ENVIRONMENT
     err = capsys.readouterr().err
     assert "no space left on device" in err and "checkpoint.pt" in err
@@ -133,27 +165,46 @@ def test_ctrl_c_is_one_line_and_exit_130(small_dataset, tmp_path, capsys, monkey
         raise KeyboardInterrupt
 
     monkeypatch.setattr(loop, "train_step", interrupted)
-    args = ["train", str(small_dataset), "--preset", "tiny", "--out", str(tmp_path / "m"),
-            "--no-progress"]  # fmt: skip
+    args = [
+        "train",
+        str(small_dataset),
+        "--preset",
+        "tiny",
+        "--out",
+        str(tmp_path / "m"),
+        "--no-progress",
+    ]
     assert main(args) == EXIT_INTERRUPTED
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["regrasp train: interrupted; the last checkpoint is kept; continue with "
-                   "--resume"]  # fmt: skip
+    assert err == [
+        "regrasp train: interrupted; the last checkpoint is kept; continue with --resume"
+    ]
 
 
 def _collection_with_workers_running(out: Path) -> subprocess.Popen:
     """`regrasp collect --workers 2` into ``out`` in a session of its own, returned once two
     shards are written (its workers are running) or it ended."""
-    cmd = [sys.executable, "-m", "regrasp.cli.main", *COLLECT, "--trials", "40", "--workers", "2",
-           "--out", str(out)]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "regrasp.cli.main",
+        *COLLECT,
+        "--trials",
+        "40",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
 
     # A test run started in the background (`make test &`) inherits SIGINT ignored, and so
     # would the command: give it the default, as a terminal's Ctrl-C finds it.
     def default_sigint() -> None:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=default_sigint)  # fmt: skip
+    proc = subprocess.Popen(
+        cmd, stderr=subprocess.PIPE, text=True, start_new_session=True, preexec_fn=default_sigint
+    )
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
         if out.is_dir() and len(list_shards(out)) >= 2:
@@ -171,8 +222,9 @@ def test_sigint_stops_a_collection_with_workers_cleanly(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_INTERRUPTED, err
     lines = [line for line in err.splitlines() if line.strip()]
-    assert lines == ["regrasp collect: interrupted; finished shards are kept; the same command "
-                     "resumes"], err  # fmt: skip
+    assert lines == [
+        "regrasp collect: interrupted; finished shards are kept; the same command resumes"
+    ], err
     for shard in list_shards(out):
         read_index(shard)
 
@@ -201,8 +253,9 @@ def test_sigterm_to_a_collection_stops_its_workers_too(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == EXIT_TERMINATED, err
     lines = [line for line in err.splitlines() if line.strip()]
-    assert lines == ["regrasp collect: terminated; finished shards are kept; the same command "
-                     "resumes"], err  # fmt: skip
+    assert lines == [
+        "regrasp collect: terminated; finished shards are kept; the same command resumes"
+    ], err
     deadline = time.time() + 20
     while (alive := _running_in_group(proc.pid)) and time.time() < deadline:
         time.sleep(0.2)

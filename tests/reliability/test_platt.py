@@ -35,8 +35,7 @@ finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
-@given(st.lists(finite, min_size=2, max_size=60, unique=True), st.floats(-1e6, 1e6),
-       st.booleans())  # fmt: skip
+@given(st.lists(finite, min_size=2, max_size=60, unique=True), st.floats(-1e6, 1e6), st.booleans())
 def test_separable_data_keeps_its_ranking(logits, threshold, positive_above):
     x = np.array(logits)
     y = (x > threshold) if positive_above else (x <= threshold)
@@ -56,9 +55,10 @@ def test_constant_labels(logits, label):
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None)
-@given(st.lists(st.sampled_from([-1e6, -1e3, -50.0, 0.0, 50.0, 1e3, 1e6]), min_size=2,
-                max_size=40),
-       st.lists(st.booleans(), min_size=40, max_size=40))  # fmt: skip
+@given(
+    st.lists(st.sampled_from([-1e6, -1e3, -50.0, 0.0, 50.0, 1e3, 1e6]), min_size=2, max_size=40),
+    st.lists(st.booleans(), min_size=40, max_size=40),
+)
 def test_extreme_logits_stay_finite_and_never_flip_the_model(logits, labels):
     x = np.array(logits)
     y = np.array(labels[: len(x)], float)

@@ -37,8 +37,9 @@ def test_every_builtin_object_rests_where_it_is_placed(builtin_world):
             settled = w.object_position()
             w._step_for(1.0)
             drift = np.linalg.norm(w.object_position()[:2] - settled[:2])
-            moved[spec.name] = max(moved.get(spec.name, 0.0),
-                                   float(np.hypot(settled[0] - x, settled[1] - y)))  # fmt: skip
+            moved[spec.name] = max(
+                moved.get(spec.name, 0.0), float(np.hypot(settled[0] - x, settled[1] - y))
+            )
             assert drift < 0.002, f"{spec.name} still moves after settling: {drift * 100:.2f} cm"
     far = {k: round(v * 100, 2) for k, v in moved.items() if v > 0.01}
     assert not far, f"objects that settled more than 1 cm from where they were put (cm): {far}"

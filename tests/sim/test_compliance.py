@@ -49,9 +49,13 @@ def test_only_the_softest_objects_ring_slower_than_the_integrator_floor():
     assert contact_timeconst_s(softness_of(4.5e5), 0.03, 0.02) == MIN_TIMECONST_S  # dry sponge
     taus = [contact_timeconst_s(s, 0.1, 0.03) for s in np.linspace(0, 1, 11)]
     assert all(b >= a for a, b in zip(taus, taus[1:], strict=False))
-    soft = {o.name for s in ("easy", "hard") for o in load_object_set(s).objects
-            if contact_timeconst_s(o.softness, o.mass_kg, float(o.half_extents_m().min()))
-            > MIN_TIMECONST_S}  # fmt: skip
+    soft = {
+        o.name
+        for s in ("easy", "hard")
+        for o in load_object_set(s).objects
+        if contact_timeconst_s(o.softness, o.mass_kg, float(o.half_extents_m().min()))
+        > MIN_TIMECONST_S
+    }
     assert soft == {"plush_toy", "stress_ball"}
 
 

@@ -16,8 +16,9 @@ CAM_POS, CAM_MAT = np.array([0.0, 0.0, 2.0]), np.eye(3)  # looking straight down
 
 
 def _sense(depth, alone, material="matte", seed=0):
-    return kinect_depth(depth, alone, material, INTR, CAM_POS, CAM_MAT, FAR, 5.0,
-                        np.random.default_rng(seed))  # fmt: skip
+    return kinect_depth(
+        depth, alone, material, INTR, CAM_POS, CAM_MAT, FAR, 5.0, np.random.default_rng(seed)
+    )
 
 
 def test_axial_noise_follows_fankhauser_at_normal_incidence():

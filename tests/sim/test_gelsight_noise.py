@@ -42,8 +42,9 @@ def test_noise_off_gives_tax_ims_clean_image():
 def test_replaced_gels_light_differently_within_the_measured_range():
     fig = MEASURED["gelsight"]
     assert not gel_lighting_dn("gelsight", 120, 160, 0, 0).any()  # the calibrated gel
-    g1, g2, right = (gel_lighting_dn("gelsight", 120, 160, side, gel)
-                     for side, gel in ((0, 1), (0, 2), (1, 1)))  # fmt: skip
+    g1, g2, right = (
+        gel_lighting_dn("gelsight", 120, 160, side, gel) for side, gel in ((0, 1), (0, 2), (1, 1))
+    )
     np.testing.assert_allclose(g1.std(axis=(0, 1)), fig.lighting_rms_dn, rtol=1e-4)
     np.testing.assert_allclose(g1.mean(axis=(0, 1)), 0.0, atol=1e-4)
     assert abs(np.corrcoef(g1.ravel(), g2.ravel())[0, 1]) < 0.3

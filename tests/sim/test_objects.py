@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from regrasp.sim.objects import ObjectSpecError, load_object_set, parse_object_set
+from regrasp.sim.object_schema import parse_object_set
+from regrasp.sim.objects import ObjectSpecError, load_object_set
 
 EASY_MASSES_G = [215, 160, 40, 125, 125, 65, 135, 30, 380, 140, 10]
 HARD_MASSES_G = [230, 120, 195, 50, 70, 85, 38, 165, 65, 340, 110]

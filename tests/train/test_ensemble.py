@@ -1,6 +1,5 @@
 """Ensembles: bootstrap of the training objects, out-of-bag calibration, one checkpoint
-scored together; object-disjoint calibration splits; the pessimistic objective and CEM's
-trust region."""
+scored together (the planner's use of the members: tests/plan/test_ensemble_planning.py)."""
 
 from __future__ import annotations
 
@@ -12,17 +11,13 @@ import pytest
 import torch
 
 from fos_layout import write_fos_folder
-from regrasp import fields as F
 from regrasp.cli.main import main
 from regrasp.collect.fos import import_fos, scan_sources
 from regrasp.data.dataset import GraspDataset
 from regrasp.data.splits import bootstrap_member, split_rows
 from regrasp.model.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
 from regrasp.model.ensemble import Ensemble
-from regrasp.plan.actions import paper_ranges
-from regrasp.plan.objectives import choose
 from regrasp.plan.scoring import FastScorer
-from regrasp.plan.search import CEMSearch, RandomSearch
 from regrasp.train.config import TRAIN_PRESETS
 from regrasp.train.ensemble import train_ensemble
 
@@ -32,23 +27,12 @@ def many_objects(tmp_path_factory):
     """Ten objects, three imported grasps each (tiny images): a dataset for the splits."""
     root = tmp_path_factory.mktemp("objects")
     names = [f"thing{i}" for i in range(10)]
-    write_fos_folder(root / "src", names, per_object=3, files=1, kinect_hw=(27, 48),
-                     gelsight_hw=(24, 32))  # fmt: skip
+    write_fos_folder(
+        root / "src", names, per_object=3, files=1, kinect_hw=(27, 48), gelsight_hw=(24, 32)
+    )
     cfg = scan_sources(root / "src", (16, 16), (12, 16))
     import_fos(root / "src", root / "d", cfg, progress=False)
     return GraspDataset(root / "d")
-
-
-def test_calibration_on_objects_holds_whole_objects_out(many_objects):
-    ds = many_objects
-    masks = split_rows(ds, 0, 0.2, 0.1, folds=5, fold=0, calibrate_on="objects")
-    objects = {k: set(ds.object_names[m]) for k, m in masks.items()}
-    assert len(objects["calib"]) == 2  # 20% of the 8 objects left after the fold's 2
-    assert not objects["calib"] & objects["train"] and not objects["calib"] & objects["val"]
-    by_trials = split_rows(ds, 0, 0.2, 0.1, folds=5, fold=0)
-    assert set(ds.object_names[by_trials["calib"]]) & set(ds.object_names[by_trials["train"]])
-    with pytest.raises(ValueError, match="calibrate_on must be one of"):
-        split_rows(ds, 0, 0.2, 0.1, calibrate_on="objcts")
 
 
 def test_bootstrap_members_train_on_drawn_objects_and_calibrate_on_the_rest(many_objects):
@@ -95,8 +79,9 @@ def test_an_ensemble_checkpoint_scores_all_members_at_once(ensemble_dir, small_d
     np.testing.assert_allclose(members[1], FastScorer(b).probabilities(item, vectors), atol=1e-6)
     differ = [not torch.equal(x, y) for x, y in zip(a.parameters(), b.parameters(), strict=True)]
     assert all(differ)  # each its own initialisation and data
-    np.testing.assert_allclose(FastScorer(ensemble).probabilities(item, vectors),
-                               members.mean(0), atol=1e-6)  # fmt: skip
+    np.testing.assert_allclose(
+        FastScorer(ensemble).probabilities(item, vectors), members.mean(0), atol=1e-6
+    )
     assert FastScorer(a).member_probabilities(item, vectors).shape == (1, 50)
     metrics = json.loads((ensemble_dir / "metrics.json").read_text())
     assert metrics["members"] == 2 and 0 <= metrics["ece_after"] <= 1
@@ -118,53 +103,3 @@ def test_single_model_uses_refuse_an_ensemble(ensemble_dir, tmp_path, capsys):
         single_model(load_checkpoint(ensemble_dir), "the analyses")
     assert main(["train", "x", "--ensemble", "1", "--out", str(tmp_path / "o")]) == 2
     assert "--ensemble must be at least 2 members" in capsys.readouterr().err
-
-
-def test_the_pessimistic_objective_prefers_what_the_members_agree_on():
-    cands = np.zeros((3, 5))
-    members = np.array([[0.99, 0.76, 0.5], [0.61, 0.74, 0.5]])  # 0: mean 0.80, disputed
-    assert choose("max_success", members, cands) == 0
-    assert choose("pessimistic", members, cands, kappa=1.0) == 1  # 0.75 - 0.01 > 0.80 - 0.19
-    assert choose("pessimistic", members, cands, kappa=0.0) == choose("max_success", members,
-                                                                        cands)  # fmt: skip
-    one = np.array([0.2, 0.9, 0.5])
-    assert choose("pessimistic", one, cands) == 1  # one model: its probabilities
-
-
-def test_random_search_reports_the_members_mean_and_spread():
-    def score(c):
-        return np.stack([np.full(len(c), 0.6), np.full(len(c), 0.8)])
-
-    d = RandomSearch(n_random=20, n_force_sweep=0, objective="pessimistic").plan(
-        score, np.random.default_rng(0)
-    )
-    assert d.probability == pytest.approx(0.7) and d.spread == pytest.approx(0.1)
-
-
-def test_cem_trust_region_starts_at_the_current_grasp():
-    ranges = paper_ranges()
-    seen = []
-
-    def score(c):
-        seen.append(c.copy())
-        return -np.abs(c[:, 4] - 20.0)  # prefers 20 N
-
-    current = np.array([0.0, 0.0, 0.0, 0.0, 8.0])
-    d = CEMSearch(ranges=ranges, trust_region=0.1).plan(score, np.random.default_rng(0), current)
-    first = seen[0]
-    half = (ranges.high - ranges.low) / 2
-    assert np.allclose(first.mean(0), current, atol=0.3 * half)
-    assert np.all(first.std(0) <= 0.15 * half)
-    wide = []
-    CEMSearch(ranges=ranges).plan(lambda c: wide.append(c) or -np.abs(c[:, 4] - 20.0),
-                                  np.random.default_rng(0), current)  # fmt: skip
-    assert wide[0][:, 4].std() > 3 * first[:, 4].std()
-    assert d.evaluations == 4 * 500
-    with pytest.raises(ValueError, match="trust_region must be within"):
-        CEMSearch(trust_region=2.0)
-    with pytest.raises(ValueError, match="objective of the CEM search"):
-        CEMSearch(objective="min_force")
-
-
-def test_the_data_has_what_training_needs(many_objects):
-    assert not many_objects.has_actions() and F.LABEL == "label"

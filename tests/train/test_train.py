@@ -82,8 +82,9 @@ def test_checkpoint_round_trip_keeps_calibration_and_outputs(trained, small_data
 
 def test_resume_continues_exactly(small_dataset, tmp_path, trained):
     out = tmp_path / "sliced"
-    assert train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False,
-                 stop_after=5) == {}  # fmt: skip
+    assert (
+        train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False, stop_after=5) == {}
+    )
     assert load_checkpoint(out)["iteration"] == 5
     with pytest.raises(ValueError, match="resume is needed"):
         train(small_dataset, out, "tactile_vision", "tiny", CFG, progress=False)
@@ -129,10 +130,27 @@ def test_ddp_two_processes_end_with_identical_weights(small_dataset, tmp_path):
     out = tmp_path / "ddp"
     torchrun = Path(sys.executable).with_name("torchrun")
     regrasp = Path(sys.executable).with_name("regrasp")
-    cmd = [str(torchrun), "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
-           "--master_port", str(_free_port()), str(regrasp), "train", str(small_dataset),
-           "--preset", "tiny", "--variant", "tactile_vision", "--iterations", "4",
-           "--out", str(out), "--no-progress"]  # fmt: skip
+    cmd = [
+        str(torchrun),
+        "--nproc_per_node",
+        "2",
+        "--master_addr",
+        "127.0.0.1",
+        "--master_port",
+        str(_free_port()),
+        str(regrasp),
+        "train",
+        str(small_dataset),
+        "--preset",
+        "tiny",
+        "--variant",
+        "tactile_vision",
+        "--iterations",
+        "4",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -142,8 +160,15 @@ def test_ddp_two_processes_end_with_identical_weights(small_dataset, tmp_path):
 
 def test_crossval_writes_table1_with_the_papers_numbers(small_dataset, tmp_path):
     cfg = replace(CFG, iterations=3, eval_every=3, checkpoint_every=3)
-    result = crossval(small_dataset, tmp_path / "cv", "tiny", cfg, folds=2,
-                      variants=("vision", "tactile_vision"), progress=False)  # fmt: skip
+    result = crossval(
+        small_dataset,
+        tmp_path / "cv",
+        "tiny",
+        cfg,
+        folds=2,
+        variants=("vision", "tactile_vision"),
+        progress=False,
+    )
     table = (tmp_path / "cv" / "table1.md").read_text()
     assert "80.28% ± 0.68%" in table and "73.03% ± 0.24%" in table and "62.80%" in table
     assert "Tactile + Vision (+ action)" in table and "Chance" in table
@@ -188,7 +213,8 @@ def test_bf16_training_step_is_autocast_and_close_to_float32():
 
     from regrasp.model.config import model_config
     from regrasp.model.network import VisuoTactileNet
-    from regrasp.train.loop import optimizer, train_step
+    from regrasp.train.loop import train_step
+    from regrasp.train.setup import optimizer
 
     batch = make_batch(8)
     batch["label"] = torch.tensor([0, 1] * 4, dtype=torch.float32)
@@ -198,8 +224,12 @@ def test_bf16_training_step_is_autocast_and_close_to_float32():
         net = VisuoTactileNet(model_config("tiny", "tactile_vision"))
         net.to(memory_format=torch.channels_last)
         opt = optimizer(replace(CFG, lr=1e-3), net.parameters())
-        losses = [train_step(net, opt, batch, torch.Generator().manual_seed(i), precision,
-                             torch.device("cpu")) for i in range(3)]  # fmt: skip
+        losses = [
+            train_step(
+                net, opt, batch, torch.Generator().manual_seed(i), precision, torch.device("cpu")
+            )
+            for i in range(3)
+        ]
         assert all(p.dtype == torch.float32 for p in net.parameters())
         results[precision] = (losses, net.head.weight.detach().clone())
     (l32, w32), (l16, w16) = results["fp32"], results["bf16"]
@@ -216,14 +246,15 @@ def test_the_resolved_precision_is_saved(trained):
 
 
 def test_a_resumed_run_keeps_the_precision_and_threads_it_started_with():
-    from regrasp.train.loop import _resolved
+    from regrasp.train.setup import _resolved
 
     cpu = torch.device("cpu")
     auto = replace(CFG, precision="auto", threads=0)
     kept = _resolved(auto, cpu, 1, {"precision": "fp32", "threads": 3})
     assert (kept.precision, kept.threads) == ("fp32", 3)
-    asked = _resolved(replace(CFG, precision="bf16", threads=2), cpu, 1,
-                      {"precision": "fp32", "threads": 3})  # fmt: skip
+    asked = _resolved(
+        replace(CFG, precision="bf16", threads=2), cpu, 1, {"precision": "fp32", "threads": 3}
+    )
     assert (asked.precision, asked.threads) == ("bf16", 2)
     fresh = _resolved(auto, cpu, 1)
     assert fresh.precision in ("fp32", "bf16") and fresh.threads >= 1

@@ -6,10 +6,11 @@ import time
 from functools import partial
 from pathlib import Path
 
-from regrasp.cli.common import add_force, claim
+from regrasp.cli.common import add_force, add_policy_options, claim, policy_config_from_args
 from regrasp.collect.protocol import CollectConfig, OnPolicyConfig, TrialConfig
 from regrasp.collect.workers import BACKENDS, check_collect, collect
 from regrasp.errors import ConfigError
+from regrasp.policy.config import recipe
 from regrasp.sim.objects import load_object_set
 
 
@@ -23,9 +24,13 @@ def add_parser(sub) -> None:
     p.add_argument("--backend", choices=BACKENDS, default="local")
     p.add_argument("--address", default=None, help="Ray cluster address (with --backend ray)")
     p.add_argument("--shard-trials", type=int, default=20, help="trials per shard file (20)")
-    p.add_argument("--gels", type=int, default=1,
-                   help="spread the trials over this many gels, as the paper replaced its "
-                   "gels: trial i wears gel i %% N (1: the calibrated gel only)")  # fmt: skip
+    p.add_argument(
+        "--gels",
+        type=int,
+        default=1,
+        help="spread the trials over this many gels, as the paper replaced its "
+        "gels: trial i wears gel i %% N (1: the calibrated gel only)",
+    )
     p.add_argument(
         "--policy",
         default=None,
@@ -38,35 +43,62 @@ def add_parser(sub) -> None:
         default=None,
         help="with --policy: the fraction of trials with a random regrasp (0.2)",
     )
+    add_policy_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_force(p)
     p.set_defaults(run=run, kept="finished shards are kept; the same command resumes")
 
 
-def run(args) -> int:
-    if args.exploration is not None and args.policy is None:
-        raise ConfigError("exploration", "needs --policy (on-policy collection)")
-    objects = load_object_set(args.objects)
-    on_policy, factory = None, None
-    if args.policy is not None:
-        from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
-        from regrasp.policy.build import checked_learned_policy
+def _on_policy(args):
+    """(OnPolicyConfig, the policy factory) of --policy, --exploration and the recipe; (None,
+    None) for the paper's random regrasps."""
+    if args.policy is None:
+        if args.exploration is not None:
+            raise ConfigError("exploration", "needs --policy (on-policy collection)")
+        if policy_config_from_args(args) != recipe("paper"):
+            raise ConfigError("recipe", "and the policy flags need --policy (on-policy collection)")
+        return None, None
+    from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
+    from regrasp.policy.build import checked_learned_policy
 
-        load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
-        chosen = {} if args.exploration is None else {"exploration": args.exploration}
-        on_policy = OnPolicyConfig(checkpoint=str(args.policy), **chosen,
-                                   checkpoint_sha256=checkpoint_sha256(args.policy))  # fmt: skip
-        factory = partial(checked_learned_policy, on_policy.checkpoint, on_policy.checkpoint_sha256,
-                          on_policy.threshold)  # fmt: skip
-    cfg = CollectConfig(objects=str(args.objects), seed=args.seed,
-                        trial=TrialConfig(gels=args.gels),
-                        shard_trials=args.shard_trials, on_policy=on_policy)  # fmt: skip
+    load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
+    chosen = {} if args.exploration is None else {"exploration": args.exploration}
+    on_policy = OnPolicyConfig(
+        checkpoint=str(args.policy),
+        **chosen,
+        checkpoint_sha256=checkpoint_sha256(args.policy),
+        policy=policy_config_from_args(args).to_dict(),
+    )
+    factory = partial(
+        checked_learned_policy, on_policy.checkpoint, on_policy.checkpoint_sha256, on_policy.policy
+    )
+    return on_policy, factory
+
+
+def run(args) -> int:
+    on_policy, factory = _on_policy(args)
+    objects = load_object_set(args.objects)
+    cfg = CollectConfig(
+        objects=str(args.objects),
+        seed=args.seed,
+        trial=TrialConfig(gels=args.gels),
+        shard_trials=args.shard_trials,
+        on_policy=on_policy,
+    )
     check_collect(args.trials, cfg, args.workers, args.backend, args.address, factory is not None)
     claim(args, "collection")
     start = time.perf_counter()
-    added = collect(objects, args.trials, args.out, cfg, workers=args.workers,
-                    backend=args.backend, address=args.address,
-                    progress=not args.no_progress, policy_factory=factory)  # fmt: skip
+    added = collect(
+        objects,
+        args.trials,
+        args.out,
+        cfg,
+        workers=args.workers,
+        backend=args.backend,
+        address=args.address,
+        progress=not args.no_progress,
+        policy_factory=factory,
+    )
     wall = time.perf_counter() - start
     if added.trials == 0:
         print(f"{args.out}: already holds all {args.trials} trials")

@@ -1,5 +1,6 @@
 """What several subcommands share: the output folder's claim (``fileio.claim_folder``), the
-training options of `train` and `crossval`."""
+training options of `train` and `crossval`, the learned policy's recipe and flags, and the
+config.json every output gets."""
 
 from __future__ import annotations
 
@@ -10,9 +11,11 @@ from regrasp.model.config import PRECISIONS
 
 
 def add_force(parser) -> None:
-    parser.add_argument("--force", action="store_true",
-                        help="write into --out even if another command made it or it holds "
-                             "other files")  # fmt: skip
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even if another command made it or it holds other files",
+    )
 
 
 def claim(args, kind: str) -> Path:
@@ -23,53 +26,116 @@ def claim(args, kind: str) -> Path:
 def add_training_options(parser) -> None:
     """--workers, --precision and --threads (``train.config.train_config``'s overrides)."""
     parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
-    parser.add_argument("--precision", default="auto", choices=PRECISIONS,
-                        help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 "
-                             "where the device computes it natively")  # fmt: skip
-    parser.add_argument("--threads", type=int, default=None,
-                        help="PyTorch threads (default: the cores no other process keeps "
-                             "busy at the start; kept for the run, as the weights depend on "
-                             "it)")  # fmt: skip
+    parser.add_argument(
+        "--precision",
+        default="auto",
+        choices=PRECISIONS,
+        help="bf16: bfloat16 autocast (float32 weights and loss); auto: bf16 "
+        "where the device computes it natively",
+    )
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="PyTorch threads (default: the cores no other process keeps "
+        "busy at the start; kept for the run, as the weights depend on "
+        "it)",
+    )
 
 
-def add_planner_options(parser) -> None:
-    """--objective, --search, --kappa, --trust-region (``policy.build.build_policy``)."""
+def add_policy_options(parser) -> None:
+    """--recipe and a flag per ``PolicyConfig`` field, each overriding the recipe's value."""
     from regrasp.plan.objectives import OBJECTIVES
-    from regrasp.policy.build import SEARCHES
+    from regrasp.policy.config import RECIPES, SEARCHES
 
-    parser.add_argument("--objective", default="max_success", choices=OBJECTIVES,
-                        help="pessimistic: mean - kappa x std of an ensemble's "
-                             "members")  # fmt: skip
-    parser.add_argument("--search", default="random", choices=SEARCHES)
-    add_kappa(parser)
-    parser.add_argument("--trust-region", type=float, default=0.0,
-                        help="cem: start at the current grasp with this fraction of each "
-                             "range as the spread (0: the whole range)")  # fmt: skip
+    g = parser.add_argument_group("learned policy (a recipe, and flags that override its fields)")
+    g.add_argument(
+        "--recipe",
+        default="paper",
+        choices=tuple(RECIPES),
+        help="paper: the paper's planner; recommended: the best configuration "
+        "measured by cross-validation on training objects (docs/model.md)",
+    )
+    g.add_argument("--search", default=None, choices=SEARCHES, help="random (the paper's) or cem")
+    g.add_argument(
+        "--objective",
+        default=None,
+        choices=OBJECTIVES,
+        help="pessimistic: mean - kappa x std of an ensemble's members",
+    )
+    g.add_argument("--threshold", type=float, default=None, help="lift above this (0.9)")
+    g.add_argument(
+        "--max-regrasps",
+        type=int,
+        default=None,
+        help="regrasps after the first close, then lift or fall back (10)",
+    )
+    _add_behaviour_options(g)
 
 
-def add_kappa(parser) -> None:
-    """--kappa (``plan.objectives``: ``pessimistic_value``)."""
-    parser.add_argument("--kappa", type=float, default=1.0,
-                        help="an ensemble's: the weight on its members' spread in the "
-                             "pessimistic objective and in min_force's test against the "
-                             "threshold, mean - kappa x std (1; one model: no effect)")  # fmt: skip
+def _add_behaviour_options(g) -> None:
+    """The flags of ``add_policy_options`` beyond the planner's choice."""
+    import argparse
+
+    from regrasp.policy.config import UNSURE_FALLBACKS
+
+    g.add_argument(
+        "--kappa",
+        type=float,
+        default=None,
+        help="an ensemble's weight on its members' spread, mean - kappa x std, in "
+        "the pessimistic objective and min_force's test (1; one model: no effect)",
+    )
+    g.add_argument(
+        "--trust-region",
+        type=float,
+        default=None,
+        help="cem: start at the current grasp with this fraction of each range as "
+        "the spread (0: the whole range)",
+    )
+    g.add_argument(
+        "--stay-near-start",
+        default=None,
+        action=argparse.BooleanOptionalAction,
+        help="every regrasp ends within one regrasp's range of the episode's start "
+        "pose, where the training data's grasps are (not the paper's)",
+    )
+    g.add_argument(
+        "--unsure-fallback",
+        default=None,
+        choices=UNSURE_FALLBACKS,
+        help="at the regrasp limit: lift the grasp it has (the paper's), or look "
+        "again and grasp as the cylinder baseline does (not the paper's)",
+    )
+    g.add_argument(
+        "--precision",
+        default=None,
+        choices=PRECISIONS,
+        help="the model's scoring: bf16 where the CPU has native bfloat16 (auto), or fp32",
+    )
 
 
-def add_lift_options(parser) -> None:
-    """--lift-rule, --lift-margin, --stay-near-start, --unsure-fallback
-    (``policy.learned.LearnedPolicy``)."""
-    from regrasp.policy.base import LIFT_RULES, UNSURE_FALLBACKS
+def policy_config_from_args(args, **fixed):
+    """The ``PolicyConfig`` of ``--recipe`` with the flags given (and ``fixed``) over it."""
+    from dataclasses import fields
 
-    parser.add_argument("--lift-rule", default="threshold", choices=LIFT_RULES,
-                        help="keep_unless_better: also lift a closed grasp as it is when no "
-                             "regrasp is predicted better by more than --lift-margin")  # fmt: skip
-    parser.add_argument("--lift-margin", type=float, default=0.0,
-                        help="in the planner's objective (0)")  # fmt: skip
-    parser.add_argument("--stay-near-start", action="store_true",
-                        help="learned: every regrasp ends within one regrasp's range of the "
-                             "episode's start pose, where the training data's grasps are "
-                             "(not the paper's)")  # fmt: skip
-    parser.add_argument("--unsure-fallback", default="lift", choices=UNSURE_FALLBACKS,
-                        help="learned: at the regrasp limit, lift the grasp it has (the "
-                             "paper's), or look again and grasp the new fit's centroid at 10 N "
-                             "as the cylinder baseline does (not the paper's)")  # fmt: skip
+    from regrasp.policy.config import PolicyConfig, recipe
+
+    overrides = {f.name: getattr(args, f.name, None) for f in fields(PolicyConfig)}
+    return recipe(args.recipe, **{**overrides, **fixed})
+
+
+def write_config(args, out: Path, **extra) -> None:
+    """``out/config.json``: the command's arguments, ``extra`` (e.g. the resolved
+    ``policy_config``: a ``PolicyConfig.to_dict()``) and where it came from."""
+    import json
+
+    from regrasp.provenance import provenance
+
+    config = {
+        k: (str(v) if isinstance(v, Path) else v)
+        for k, v in vars(args).items()
+        if k not in ("run", "kept")
+    }
+    config = {**config, **extra, "provenance": provenance()}
+    fileio.write_text(out / "config.json", json.dumps(config, indent=2))

@@ -39,12 +39,19 @@ def run(args) -> int:
 
     if args.folds < 2:
         raise ConfigError("folds", f"must be at least 2, got {args.folds}")
-    cfg = train_config(args.preset, args.iterations, args.seed, args.workers,
-                       precision=args.precision, threads=args.threads)  # fmt: skip
+    cfg = train_config(
+        args.preset,
+        args.iterations,
+        args.seed,
+        args.workers,
+        precision=args.precision,
+        threads=args.threads,
+    )
     variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")
-    crossval(args.data, args.out, args.preset, cfg, args.folds, variants,
-             progress=not args.no_progress)  # fmt: skip
+    crossval(
+        args.data, args.out, args.preset, cfg, args.folds, variants, progress=not args.no_progress
+    )
     print((args.out / "table1.md").read_text())
     print(f"wrote {args.out}/table1.md, table1.csv, crossval.json")
     return 0

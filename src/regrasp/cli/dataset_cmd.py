@@ -18,8 +18,10 @@ def add_parser(sub) -> None:
     info.add_argument("--json", action="store_true", help="one JSON object")
     info.add_argument("--verify", action="store_true", help="read every chunk of every shard")
     info.set_defaults(run=run_info)
-    verify = dsub.add_parser("verify", help="read every chunk of every shard; name what is "
-                                            "broken (exit status 2 if anything is)")  # fmt: skip
+    verify = dsub.add_parser(
+        "verify",
+        help="read every chunk of every shard; name what is broken (exit status 2 if anything is)",
+    )
     verify.add_argument("dir", type=Path)
     verify.add_argument("--json", action="store_true", help="one JSON object")
     verify.set_defaults(run=run_info, verify=True)

@@ -5,38 +5,31 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from regrasp.cli.common import add_force, add_lift_options, add_planner_options, claim
+from regrasp.cli.common import (
+    add_force,
+    add_policy_options,
+    claim,
+    policy_config_from_args,
+)
 from regrasp.errors import ConfigError
-from regrasp.model.config import PRECISIONS
 from regrasp.policy.build import POLICIES
 
 
 def add_policy_arguments(p, required: bool = False) -> None:
-    """--policy and what a policy is built from (evaluate, record)."""
-    p.add_argument("--policy", required=required, default=None if required else "cylinder",
-                   choices=POLICIES)  # fmt: skip
-    p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
-    add_planner_options(p)
-    add_lift_options(p)
-    p.add_argument("--threshold", type=float, default=0.9, help="lift above this (0.9)")
+    """--policy, --checkpoint and the learned policy's recipe and flags (evaluate, record)."""
     p.add_argument(
-        "--touch-first",
-        action="store_true",
-        help="learned: never lift on the close from open fingers (not the paper's)",
+        "--policy", required=required, default=None if required else "cylinder", choices=POLICIES
     )
-    p.add_argument("--precision", default="auto", choices=PRECISIONS,
-                   help="the model's scoring: bf16 where the CPU has native bfloat16 (auto), "
-                   "or fp32")  # fmt: skip
+    p.add_argument("--checkpoint", default=None, help="model folder or checkpoint.pt")
+    add_policy_options(p)
 
 
 def policy_from_args(args):
+    """(the policy, its PolicyConfig) of --policy, --checkpoint, --recipe and the flags."""
     from regrasp.policy.build import build_policy
 
-    return build_policy(args.policy, args.checkpoint, args.objective, args.search,
-                        args.threshold, args.touch_first, args.precision, args.kappa,
-                        args.trust_region, args.lift_rule, args.lift_margin,
-                        args.stay_near_start, args.unsure_fallback,
-                        args.max_regrasps)  # fmt: skip
+    config = policy_config_from_args(args)
+    return build_policy(args.checkpoint, config, args.policy), config
 
 
 def add_parser(sub) -> None:
@@ -45,7 +38,6 @@ def add_parser(sub) -> None:
     p.add_argument("--out", type=Path, required=True)
     add_policy_arguments(p, required=True)
     p.add_argument("--trials", type=int, default=10, help="per object (10)")
-    p.add_argument("--max-regrasps", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
         "--sim-config",
@@ -81,22 +73,32 @@ def sim_config_from_file(path: str | None):
 
 
 def run(args) -> int:
-    from regrasp import fileio
-    from regrasp.evaluate.run import check_evaluate, evaluate
+    from regrasp.evaluate.run import check_evaluate, evaluate, write_evaluation_config
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)
-    policy = policy_from_args(args)
+    policy, config = policy_from_args(args)
     sim = sim_config_from_file(args.sim_config)
-    check_evaluate(args.trials, args.max_regrasps)
+    check_evaluate(args.trials, config.max_regrasps)
     claim(args, "evaluation")
-    result = evaluate(objects, str(args.objects), policy, args.out, args.trials, args.seed,
-                      args.max_regrasps, progress=not args.no_progress, sim=sim)  # fmt: skip
-    config = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()
-              if k != "run"}  # fmt: skip
+    result = evaluate(
+        objects,
+        str(args.objects),
+        policy,
+        args.out,
+        args.trials,
+        args.seed,
+        config.max_regrasps,
+        progress=not args.no_progress,
+        sim=sim,
+    )
     # what --precision auto resolved to on this machine (None: a policy without a model)
-    config["scoring_precision"] = getattr(getattr(policy, "scorer", None), "precision", None)
-    fileio.write_text(args.out / "config.json", json.dumps(config, indent=2))
+    precision = getattr(getattr(policy, "scorer", None), "precision", None)
+    arguments = {k: v for k, v in vars(args).items() if k not in ("run", "kept")}
+    learned = config if args.policy != "cylinder" else None  # the baseline has no config
+    write_evaluation_config(
+        args.out, arguments, learned, scoring_precision=precision, policy_name=policy.name
+    )
     print((args.out / "table2.md").read_text())
     ov = result["overall"]
     print(

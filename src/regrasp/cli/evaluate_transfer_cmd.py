@@ -9,9 +9,10 @@ from regrasp.cli.common import add_force, claim
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("evaluate-transfer",
-                       help="score real grasps (an import-fos folder) with a simulation-trained "
-                            "no-action model")  # fmt: skip
+    p = sub.add_parser(
+        "evaluate-transfer",
+        help="score real grasps (an import-fos folder) with a simulation-trained no-action model",
+    )
     p.add_argument("--checkpoint", required=True, help="model folder or checkpoint.pt")
     p.add_argument("--data", type=Path, nargs="+", required=True, help="dataset folder(s)")
     p.add_argument("--out", type=Path, required=True, help="folder for transfer.json/.md")

@@ -10,7 +10,7 @@ import sys
 import threading
 
 import regrasp  # noqa: F401  (sets MUJOCO_GL first)
-from regrasp import fileio
+from regrasp import fileio, provenance
 from regrasp.cli import (
     analyze_cmd,
     collect_cmd,
@@ -26,6 +26,7 @@ from regrasp.cli import (
     plan_bench_cmd,
     record_cmd,
     report_cmd,
+    results_cmd,
     run_hw_cmd,
     sim_demo,
     train_cmd,
@@ -45,6 +46,7 @@ COMMANDS = (
     crossval_cmd,
     plan_bench_cmd,
     report_cmd,
+    results_cmd,
     min_force_cmd,
     record_cmd,
     analyze_cmd,
@@ -111,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     each saying what was kept (the command's ``kept``). Anything else is a bug and raises."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    provenance.set_command(["regrasp", *(sys.argv[1:] if argv is None else argv)])
     kept = getattr(args, "kept", "")
     name = f"regrasp {args.command}"
     in_main = threading.current_thread() is threading.main_thread()
@@ -128,8 +131,10 @@ def _run(args, parser, name: str, kept: str) -> int:
     try:
         return int(args.run(args) or 0)
     except ConfigError as exc:
-        print(f"{name}: error: {_flag(parser, args.command, exc.param)} {exc.problem}",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"{name}: error: {_flag(parser, args.command, exc.param)} {exc.problem}",
+            file=sys.stderr,
+        )
     except (RegraspError, FileNotFoundError, FileExistsError) as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
     except KeyboardInterrupt as exc:
@@ -145,8 +150,10 @@ def _run(args, parser, name: str, kept: str) -> int:
     except OSError as exc:
         if exc.errno not in ENVIRONMENT_ERRNOS:
             raise
-        print(f"{name}: error: {_environment_message(exc)}{f'; {kept}' if kept else ''}",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"{name}: error: {_environment_message(exc)}{f'; {kept}' if kept else ''}",
+            file=sys.stderr,
+        )
         return EXIT_ENVIRONMENT
     return EXIT_INPUT
 

@@ -7,19 +7,24 @@ import os
 from functools import partial
 from pathlib import Path
 
-from regrasp.cli.common import add_force, add_planner_options, claim
+from regrasp.cli.common import add_force, add_policy_options, claim, policy_config_from_args
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("oracle", help="replay K regrasps from each evaluation start")
-    p.add_argument("--objects", nargs="+", default=["easy", "hard"],
-                   help="built-in sets or object YAML files (easy hard)")  # fmt: skip
+    p.add_argument(
+        "--objects",
+        nargs="+",
+        default=["easy", "hard"],
+        help="built-in sets or object YAML files (easy hard)",
+    )
     p.add_argument("--starts", type=int, default=5, help="evaluation placements per object (5)")
     p.add_argument("--actions", type=int, default=40, help="random regrasps per start (40)")
     p.add_argument("--seed", type=int, default=0, help="as `regrasp evaluate --seed` (0)")
-    p.add_argument("--checkpoint", default=None,
-                   help="a trained model: its choice, regret, ranking AUC")  # fmt: skip
-    add_planner_options(p)
+    p.add_argument(
+        "--checkpoint", default=None, help="a trained model: its choice, regret, ranking AUC"
+    )
+    add_policy_options(p)
     p.add_argument("--workers", type=int, default=0, help="processes (0: all cores)")
     p.add_argument("--out", type=Path, required=True, help="run folder (resumed if present)")
     p.add_argument("--no-progress", action="store_true")
@@ -32,19 +37,23 @@ def run(args) -> int:
     from regrasp.sim.objects import load_object_set
 
     sets = {str(s): load_object_set(s) for s in args.objects}
-    factory, sha = None, ""
+    factory, sha, policy = None, "", {}
     if args.checkpoint is not None:
         from regrasp.model.checkpoint import checkpoint_sha256, load_checkpoint
         from regrasp.policy.build import checked_learned_policy
 
+        policy = policy_config_from_args(args).to_dict()
         load_checkpoint(args.checkpoint)  # readable, before any folder is made
         sha = checkpoint_sha256(args.checkpoint)
-        factory = partial(checked_learned_policy, str(args.checkpoint), sha, 0.9,
-                          args.objective, args.search, args.kappa, args.trust_region)  # fmt: skip
-    cfg = OracleConfig(starts=args.starts, actions=args.actions, seed=args.seed,
-                       checkpoint=None if args.checkpoint is None else str(args.checkpoint),
-                       checkpoint_sha256=sha, objective=args.objective, search=args.search,
-                       kappa=args.kappa, trust_region=args.trust_region)  # fmt: skip
+        factory = partial(checked_learned_policy, str(args.checkpoint), sha, policy)
+    cfg = OracleConfig(
+        starts=args.starts,
+        actions=args.actions,
+        seed=args.seed,
+        checkpoint=None if args.checkpoint is None else str(args.checkpoint),
+        checkpoint_sha256=sha,
+        policy=policy,
+    )
     workers = args.workers or max(1, os.cpu_count() or 1)
     claim(args, "oracle")
     result = run_oracle(sets, cfg, args.out, workers, factory, progress=not args.no_progress)

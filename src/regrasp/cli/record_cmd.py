@@ -13,7 +13,6 @@ def add_parser(sub) -> None:
     p.add_argument("--objects", default="easy", help="built-in set or object YAML (easy)")
     p.add_argument("--object", default="green_tea_cup", help="object name (green_tea_cup)")
     add_policy_arguments(p)
-    p.add_argument("--max-regrasps", type=int, default=10)
     p.add_argument("--fps", type=float, default=10.0, help="frames per simulated second (10)")
     p.add_argument(
         "--tactile",
@@ -34,9 +33,17 @@ def run(args) -> int:
         raise ConfigError("out", f"must end in {' or '.join(FORMATS)}, got {args.out}")
     objects = load_object_set(args.objects)
     objects.get(args.object)
-    policy = policy_from_args(args)
-    episode, n = record_episode(objects, args.object, policy, args.out, args.seed, args.fps,
-                                args.max_regrasps, args.tactile)  # fmt: skip
+    policy, config = policy_from_args(args)
+    episode, n = record_episode(
+        objects,
+        args.object,
+        policy,
+        args.out,
+        args.seed,
+        args.fps,
+        config.max_regrasps,
+        args.tactile,
+    )
     outcome = "held" if episode.success else "dropped"
     print(
         f"{policy.name} on {args.object}: {outcome} after {episode.regrasps} regrasp(s) at "

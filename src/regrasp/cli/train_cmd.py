@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from regrasp.cli.common import add_force, add_training_options, claim
-from regrasp.data.schema import CALIBRATE_ON
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRESETS, VARIANTS
 
@@ -33,14 +32,12 @@ def add_parser(sub) -> None:
         help="checkpoint and stop at this iteration (continue with --resume)",
     )
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--ensemble", type=int, default=None,
-                   help="K members, each on a bootstrap of the training objects, in one "
-                        "checkpoint (resumes finished members)")  # fmt: skip
     p.add_argument(
-        "--calibrate-on",
+        "--ensemble",
+        type=int,
         default=None,
-        choices=CALIBRATE_ON,
-        help="Platt scaling on held-out trials (default) or whole held-out objects",
+        help="K members, each on a bootstrap of the training objects, in one "
+        "checkpoint (resumes finished members)",
     )
     add_training_options(p)
     p.add_argument(
@@ -55,30 +52,46 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from dataclasses import replace
 
     from regrasp.train.config import train_config
     from regrasp.train.loop import train
 
-    cfg = train_config(args.preset, args.iterations, args.seed, args.workers, args.cache_mib,
-                       args.precision, args.threads)  # fmt: skip
-    if args.calibrate_on:
-        cfg = replace(cfg, calibrate_on=args.calibrate_on)
+    cfg = train_config(
+        args.preset,
+        args.iterations,
+        args.seed,
+        args.workers,
+        args.cache_mib,
+        args.precision,
+        args.threads,
+    )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")
     if args.ensemble is not None:
         return _run_ensemble(args, cfg)
     claim(args, "training")
-    m = train(args.data, args.out, args.variant, args.preset, cfg, args.folds, args.fold,
-              args.pretrained, args.resume, progress=not args.no_progress,
-              stop_after=args.stop_after)  # fmt: skip
+    m = train(
+        args.data,
+        args.out,
+        args.variant,
+        args.preset,
+        cfg,
+        args.folds,
+        args.fold,
+        args.pretrained,
+        args.resume,
+        progress=not args.no_progress,
+        stop_after=args.stop_after,
+    )
     if not m:
         print(f"stopped at iteration {args.stop_after}; continue with --resume")
     else:
-        print(f"{args.variant} ({args.preset}): validation accuracy {m['val_accuracy']:.1%} "
-              f"(chance {m['chance']:.1%}), AUC {m['val_auc']:.3f}, ECE {m['ece_before']:.3f} "
-              f"-> {m['ece_after']:.3f} after Platt scaling; {m['examples_per_s']:.0f} "
-              f"examples/s; wrote {args.out}/checkpoint.pt, metrics.json")  # fmt: skip
+        print(
+            f"{args.variant} ({args.preset}): validation accuracy {m['val_accuracy']:.1%} "
+            f"(chance {m['chance']:.1%}), AUC {m['val_auc']:.3f}, ECE {m['ece_before']:.3f} "
+            f"-> {m['ece_after']:.3f} after Platt scaling; {m['examples_per_s']:.0f} "
+            f"examples/s; wrote {args.out}/checkpoint.pt, metrics.json"
+        )
     return 0
 
 
@@ -88,13 +101,25 @@ def _run_ensemble(args, cfg) -> int:
     if args.ensemble < 2:
         raise ConfigError("ensemble", f"must be at least 2 members, got {args.ensemble}")
     if args.pretrained or args.stop_after is not None:
-        raise ConfigError("ensemble", "trains and resumes its members itself: no --pretrained "
-                                      "or --stop-after")  # fmt: skip
+        raise ConfigError(
+            "ensemble", "trains and resumes its members itself: no --pretrained or --stop-after"
+        )
     claim(args, "training")
-    m = train_ensemble(args.data, args.out, args.variant, args.preset, cfg, args.ensemble,
-                       args.folds, args.fold, progress=not args.no_progress)  # fmt: skip
-    print(f"{args.variant} ensemble of {args.ensemble} ({args.preset}): validation accuracy "
-          f"{m['val_accuracy']:.1%} (chance {m['chance']:.1%}), AUC {m['val_auc']:.3f}, ECE "
-          f"{m['ece_after']:.3f}, members' spread {m['member_spread_mean']:.3f}; wrote "
-          f"{args.out}/checkpoint.pt, metrics.json")  # fmt: skip
+    m = train_ensemble(
+        args.data,
+        args.out,
+        args.variant,
+        args.preset,
+        cfg,
+        args.ensemble,
+        args.folds,
+        args.fold,
+        progress=not args.no_progress,
+    )
+    print(
+        f"{args.variant} ensemble of {args.ensemble} ({args.preset}): validation accuracy "
+        f"{m['val_accuracy']:.1%} (chance {m['chance']:.1%}), AUC {m['val_auc']:.3f}, ECE "
+        f"{m['ece_after']:.3f}, members' spread {m['member_spread_mean']:.3f}; wrote "
+        f"{args.out}/checkpoint.pt, metrics.json"
+    )
     return 0

@@ -44,10 +44,16 @@ OBJECT_NAME, IS_GRIPPING = F.OBJECT_NAME, "is_gripping"  # the record keys (ours
 STAGES = ("before", "during", "after")
 RGB_KEY = "kinectA_rgb_{}"
 GELSIGHT_KEY = {"left": "gelsightA_{}", "right": "gelsightB_{}"}  # A on the left finger
-RECORD_KEYS = (OBJECT_NAME, IS_GRIPPING, *(RGB_KEY.format(s) for s in STAGES),
-               *(k.format(s) for k in GELSIGHT_KEY.values() for s in STAGES))  # fmt: skip
-NEEDED_IMAGES = (RGB_KEY.format("during"),
-                 *(k.format(s) for k in GELSIGHT_KEY.values() for s in STAGES))  # fmt: skip
+RECORD_KEYS = (
+    OBJECT_NAME,
+    IS_GRIPPING,
+    *(RGB_KEY.format(s) for s in STAGES),
+    *(k.format(s) for k in GELSIGHT_KEY.values() for s in STAGES),
+)
+NEEDED_IMAGES = (
+    RGB_KEY.format("during"),
+    *(k.format(s) for k in GELSIGHT_KEY.values() for s in STAGES),
+)
 
 
 @dataclass(frozen=True)
@@ -117,8 +123,9 @@ def _object_name(group: h5py.Group, where: str) -> str:
     if not name:
         raise DatasetError(f"{where}: empty {OBJECT_NAME}")
     if len(name) > F.OBJECT_NAME_MAX_CHARS:
-        raise DatasetError(f"{where}: {OBJECT_NAME} longer than {F.OBJECT_NAME_MAX_CHARS} "
-                           f"characters: {name[:80]}")  # fmt: skip
+        raise DatasetError(
+            f"{where}: {OBJECT_NAME} longer than {F.OBJECT_NAME_MAX_CHARS} characters: {name[:80]}"
+        )
     return name
 
 
@@ -150,27 +157,43 @@ def fos_example(group: h5py.Group, where: str, trial_id: int, cfg: ImportConfig)
     """One grasp record as an ``evaluate`` example (module docstring)."""
     rgb_h, rgb_w = cfg.rgb_size_px
     tac_h, tac_w = cfg.tactile_size_px
-    ex: dict[str, Any] = {F.RGB: fit_image(_image(group, RGB_KEY.format("during"), where,
-                                                  cfg.bgr), rgb_h, rgb_w)}  # fmt: skip
+    ex: dict[str, Any] = {
+        F.RGB: fit_image(_image(group, RGB_KEY.format("during"), where, cfg.bgr), rgb_h, rgb_w)
+    }
     touching = []
     for side, key in GELSIGHT_KEY.items():
-        before, during, after = (fit_image(_image(group, key.format(s), where, cfg.bgr), tac_h,
-                                           tac_w) for s in STAGES)  # fmt: skip
+        before, during, after = (
+            fit_image(_image(group, key.format(s), where, cfg.bgr), tac_h, tac_w) for s in STAGES
+        )
         ex[F.TACTILE[side]], ex[F.TACTILE_BACKGROUND[side]] = during, before
         touching.append(tactile_contact(after, before))
     unknown = float("nan")
-    ex.update({F.POSE: np.full(4, unknown), F.ACTION: np.zeros(5),
-               F.ACTION_GRIPPER_FRAME: np.zeros(3), F.FORCE_BEFORE: unknown,
-               F.FORCE_AFTER: unknown, F.LABEL_SIM: _label(group, where),
-               F.LABEL_TACTILE: int(all(touching)), F.TRIAL_ID: trial_id, F.SEED: UNKNOWN,
-               F.GEL: UNKNOWN, F.KIND: "evaluate",
-               F.OBJECT_NAME: _object_name(group, where)})  # fmt: skip
+    ex.update(
+        {
+            F.POSE: np.full(4, unknown),
+            F.ACTION: np.zeros(5),
+            F.ACTION_GRIPPER_FRAME: np.zeros(3),
+            F.FORCE_BEFORE: unknown,
+            F.FORCE_AFTER: unknown,
+            F.LABEL_SIM: _label(group, where),
+            F.LABEL_TACTILE: int(all(touching)),
+            F.TRIAL_ID: trial_id,
+            F.SEED: UNKNOWN,
+            F.GEL: UNKNOWN,
+            F.KIND: "evaluate",
+            F.OBJECT_NAME: _object_name(group, where),
+        }
+    )
     return ex
 
 
-def scan_sources(src: str | Path, rgb_size_px: tuple[int, int],
-                 tactile_size_px: tuple[int, int], bgr: bool = False,
-                 shard_trials: int = 64) -> ImportConfig:  # fmt: skip
+def scan_sources(
+    src: str | Path,
+    rgb_size_px: tuple[int, int],
+    tactile_size_px: tuple[int, int],
+    bgr: bool = False,
+    shard_trials: int = 64,
+) -> ImportConfig:
     """The import's config: every source file opened and its grasps counted (a file that is
     no deepdish list of grasps is refused here, before anything is written)."""
     if shard_trials < 1:
@@ -182,12 +205,12 @@ def scan_sources(src: str | Path, rgb_size_px: tuple[int, int],
         if n == 0:
             raise DatasetError(f"{path}: /data holds no grasps")
         sources.append((path.name, path.stat().st_size, n))
-    return ImportConfig(tuple(sources), tuple(rgb_size_px), tuple(tactile_size_px), bgr,
-                        shard_trials)  # fmt: skip
+    return ImportConfig(
+        tuple(sources), tuple(rgb_size_px), tuple(tactile_size_px), bgr, shard_trials
+    )
 
 
-def import_fos(src: str | Path, out: str | Path, cfg: ImportConfig,
-               progress: bool = True) -> int:  # fmt: skip
+def import_fos(src: str | Path, out: str | Path, cfg: ImportConfig, progress: bool = True) -> int:
     """Convert the grasps of ``src`` (``scan_sources``' files) into shards of ``out``,
     resuming: finished shards are kept (a broken one is made again). Returns the grasps this
     call converted."""
@@ -201,18 +224,23 @@ def import_fos(src: str | Path, out: str | Path, cfg: ImportConfig,
     owners = [(folder / name, k) for name, _, n in cfg.sources for k in range(n)]
     chunks = plan_chunks(done, len(owners), cfg.shard_trials)
     converted = 0
-    with tqdm(total=sum(map(len, chunks)), unit="grasp", disable=not progress,
-              desc="import-fos") as bar:  # fmt: skip
+    with tqdm(
+        total=sum(map(len, chunks)), unit="grasp", disable=not progress, desc="import-fos"
+    ) as bar:
         for chunk in chunks:
             examples = _convert(chunk, owners, cfg, bar)
-            write_shard(out / shard_name(chunk[0], len(chunk)), examples,
-                        {"source": SOURCE, "trial_ids": chunk})  # fmt: skip
+            write_shard(
+                out / shard_name(chunk[0], len(chunk)),
+                examples,
+                {"source": SOURCE, "trial_ids": chunk},
+            )
             converted += len(chunk)
     return converted
 
 
-def _convert(chunk: list[int], owners: list[tuple[Path, int]], cfg: ImportConfig,
-             bar) -> list[dict]:  # fmt: skip
+def _convert(
+    chunk: list[int], owners: list[tuple[Path, int]], cfg: ImportConfig, bar
+) -> list[dict]:
     """The examples of the grasps ``chunk`` (trial ids), each file opened once."""
     examples: list[dict] = []
     by_file: dict[Path, list[tuple[int, int]]] = {}

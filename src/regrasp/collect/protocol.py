@@ -48,13 +48,14 @@ class TrialConfig:
 @dataclass(frozen=True)
 class OnPolicyConfig:
     """Regrasps chosen by a learned model (the paper's second round of data): with
-    probability ``exploration`` a trial's regrasp is the random one, otherwise the model's
-    max_success choice."""
+    probability ``exploration`` a trial's regrasp is the random one, otherwise the learned
+    policy's choice, the policy as ``policy`` says (a ``PolicyConfig.to_dict()``; empty: the
+    paper's recipe)."""
 
     checkpoint: str = ""
     checkpoint_sha256: str = ""  # a retrained model at the same path is another dataset
     exploration: float = 0.2
-    threshold: float = 0.9
+    policy: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.exploration <= 1.0:
@@ -97,8 +98,9 @@ class TrialResult:
     cylinder: Cylinder | None
 
 
-def sample_action(rng: np.random.Generator, cfg: SimConfig,
-                  commanded_pose: np.ndarray) -> tuple[np.ndarray, float]:  # fmt: skip
+def sample_action(
+    rng: np.random.Generator, cfg: SimConfig, commanded_pose: np.ndarray
+) -> tuple[np.ndarray, float]:
     """Random regrasp (dx, dy, dz [m], dyaw [rad]) and new force [N] uniform in the paper's
     ranges; the motion starts from the commanded pose and is cut where it would leave the
     workspace (the table for z)."""
@@ -146,19 +148,32 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     s_grasp = _state(obs, force0)
     motion, force1 = sample_action(rng, world.config, world.commanded_pose())
     if policy is not None and rng.random() >= cfg.on_policy.exploration:
+        policy.reset()  # each trial's regrasp is one decision from the trial's first grasp
         chosen = policy.act(obs, rng)
         motion, force1 = chosen.motion, chosen.force_n
     seen: dict[str, dict] = {}  # the states on release and after the new close
-    done = regrasp(world, motion, force1, lift=True,
-                   on_release=lambda: seen.update(release=_state(world.observe(False), force0)),
-                   on_grasp=lambda: seen.update(hold=world.observe(False)))  # fmt: skip
+    done = regrasp(
+        world,
+        motion,
+        force1,
+        lift=True,
+        on_release=lambda: seen.update(release=_state(world.observe(False), force0)),
+        on_grasp=lambda: seen.update(hold=world.observe(False)),
+    )
     motion, force1, success = done.motion, done.force_n, bool(done.success)
     s_hold = _state(seen["hold"], force1)
-    label_tactile = all(tactile_contact(world.tactile_image(s), world.tactile_background(s))
-                        for s in F.SIDES)  # fmt: skip
+    label_tactile = all(
+        tactile_contact(world.tactile_image(s), world.tactile_background(s)) for s in F.SIDES
+    )
     fallen = world.object_tilt_rad() > math.radians(cfg.trial.fallen_tilt_deg)
-    meta = {F.LABEL_SIM: success, F.LABEL_TACTILE: bool(label_tactile), F.OBJECT_NAME: name,
-            F.TRIAL_ID: int(trial_id), F.SEED: int(cfg.seed), F.GEL: world.gel}  # fmt: skip
+    meta = {
+        F.LABEL_SIM: success,
+        F.LABEL_TACTILE: bool(label_tactile),
+        F.OBJECT_NAME: name,
+        F.TRIAL_ID: int(trial_id),
+        F.SEED: int(cfg.seed),
+        F.GEL: world.gel,
+    }
     examples = [
         _example(s_grasp, "grasp", motion, force1, **meta),
         _example(s_hold, "hold", np.zeros(4), force1, **meta),

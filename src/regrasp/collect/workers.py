@@ -47,8 +47,12 @@ class ChunkSummary:
 
 
 def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
-    meta = {"schema_version": SCHEMA_VERSION, "collect_config": cfg.to_dict(),
-            "objects_source": objects.source, "objects_sha256": objects.content_sha256}  # fmt: skip
+    meta = {
+        "schema_version": SCHEMA_VERSION,
+        "collect_config": cfg.to_dict(),
+        "objects_source": objects.source,
+        "objects_sha256": objects.content_sha256,
+    }
     return json.loads(json.dumps(meta))  # tuples -> lists, as they read back
 
 
@@ -57,8 +61,7 @@ def prepare_output(out: Path, cfg: CollectConfig, objects: ObjectSet) -> set[int
     finished trial ids. A folder collected with another configuration (seed, objects,
     ranges) is refused rather than mixed."""
     meta = _collection_meta(cfg, objects)
-    return prepare_dataset_folder(out, meta, ("schema_version", "collect_config",
-                                              "objects_sha256"))  # fmt: skip
+    return prepare_dataset_folder(out, meta, ("schema_version", "collect_config", "objects_sha256"))
 
 
 def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[int]]:
@@ -77,16 +80,24 @@ def plan_chunks(done: set[int], n_trials: int, shard_trials: int) -> list[list[i
 class Collector:
     """Holds one World and turns chunks of trial ids into shards. One per worker."""
 
-    def __init__(self, objects: ObjectSet, cfg: CollectConfig, out: str,
-                 policy_factory: PolicyFactory | None = None):  # fmt: skip
+    def __init__(
+        self,
+        objects: ObjectSet,
+        cfg: CollectConfig,
+        out: str,
+        policy_factory: PolicyFactory | None = None,
+    ):
         import regrasp  # noqa: F401  (MUJOCO_GL before MuJoCo, in a fresh worker process)
         from regrasp.sim.world import World
 
         self.cfg, self.out = cfg, Path(out)
         self.world = World(objects, cfg.sim)
         self.policy = None if cfg.on_policy is None else policy_factory()
-        self.attrs = {"collect_config": cfg.to_dict(), "objects_sha256": objects.content_sha256,
-                      "objects_source": objects.source}  # fmt: skip
+        self.attrs = {
+            "collect_config": cfg.to_dict(),
+            "objects_sha256": objects.content_sha256,
+            "objects_source": objects.source,
+        }
 
     def __call__(self, trial_ids: list[int]) -> ChunkSummary:
         return self.run(trial_ids)
@@ -115,16 +126,27 @@ class Collector:
         return summary
 
 
-def run_local(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
-              workers: int, policy_factory: PolicyFactory | None = None
-              ) -> Iterator[ChunkSummary]:  # fmt: skip
+def run_local(
+    chunks: list[list[int]],
+    objects: ObjectSet,
+    cfg: CollectConfig,
+    out: Path,
+    workers: int,
+    policy_factory: PolicyFactory | None = None,
+) -> Iterator[ChunkSummary]:
     """Embedded (workers=1, no extra process) or a pool of spawned worker processes."""
     yield from map_unordered(Collector, (objects, cfg, str(out), policy_factory), chunks, workers)
 
 
-def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out: Path,
-            workers: int, address: str | None,
-            policy_factory: PolicyFactory | None = None) -> Iterator[ChunkSummary]:  # fmt: skip
+def run_ray(
+    chunks: list[list[int]],
+    objects: ObjectSet,
+    cfg: CollectConfig,
+    out: Path,
+    workers: int,
+    address: str | None,
+    policy_factory: PolicyFactory | None = None,
+) -> Iterator[ChunkSummary]:
     """One Ray actor per worker, each with its own World; chunks are handed out as they free."""
     import ray
     from ray.util import ActorPool
@@ -135,8 +157,10 @@ def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out
         ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
     try:
         actor_cls = ray.remote(num_cpus=1)(Collector)
-        actors = [actor_cls.remote(objects, cfg, str(out.resolve()), policy_factory)
-                  for _ in range(workers)]  # fmt: skip
+        actors = [
+            actor_cls.remote(objects, cfg, str(out.resolve()), policy_factory)
+            for _ in range(workers)
+        ]
         pool = ActorPool(actors)
         yield from pool.map_unordered(lambda actor, chunk: actor.run.remote(chunk), chunks)
     finally:
@@ -144,8 +168,14 @@ def run_ray(chunks: list[list[int]], objects: ObjectSet, cfg: CollectConfig, out
             ray.shutdown()
 
 
-def check_collect(n_trials: int, cfg: CollectConfig, workers: int = 1, backend: str = "local",
-                  address: str | None = None, has_policy: bool = False) -> None:  # fmt: skip
+def check_collect(
+    n_trials: int,
+    cfg: CollectConfig,
+    workers: int = 1,
+    backend: str = "local",
+    address: str | None = None,
+    has_policy: bool = False,
+) -> None:
     """``collect``'s arguments checked, before anything is written (ConfigError)."""
     if n_trials < 1:
         raise ConfigError("trials", f"must be at least 1, got {n_trials}")
@@ -159,9 +189,17 @@ def check_collect(n_trials: int, cfg: CollectConfig, workers: int = 1, backend: 
         raise ConfigError("policy_factory", "is needed exactly when collecting on-policy")
 
 
-def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, workers: int = 1,
-            backend: str = "local", address: str | None = None, progress: bool = True,
-            policy_factory: PolicyFactory | None = None) -> ChunkSummary:  # fmt: skip
+def collect(
+    objects: ObjectSet,
+    n_trials: int,
+    out: Path,
+    cfg: CollectConfig,
+    workers: int = 1,
+    backend: str = "local",
+    address: str | None = None,
+    progress: bool = True,
+    policy_factory: PolicyFactory | None = None,
+) -> ChunkSummary:
     """Collect trials 0..n_trials-1 into ``out`` (resuming), return what this run added. An
     on-policy collection (``cfg.on_policy``) needs ``policy_factory``."""
     check_collect(n_trials, cfg, workers, backend, address, policy_factory is not None)
@@ -171,8 +209,9 @@ def collect(objects: ObjectSet, n_trials: int, out: Path, cfg: CollectConfig, wo
     if not chunks:
         return total
     if backend == "ray":
-        results: Iterable[ChunkSummary] = run_ray(chunks, objects, cfg, out, workers, address,
-                                                  policy_factory)  # fmt: skip
+        results: Iterable[ChunkSummary] = run_ray(
+            chunks, objects, cfg, out, workers, address, policy_factory
+        )
     else:
         results = run_local(chunks, objects, cfg, out, workers, policy_factory)
     from tqdm import tqdm

@@ -20,8 +20,9 @@ from regrasp.data.shards import DatasetError, list_shards, open_shard, read_inde
 from regrasp.errors import ConfigError
 
 
-def action_vector(action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray,
-                  force_after_n: np.ndarray) -> np.ndarray:  # fmt: skip
+def action_vector(
+    action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray, force_after_n: np.ndarray
+) -> np.ndarray:
     """13 numbers: the paper's 12 (motion, rotation, force change (5), pose (4), motion in the
     gripper frame (3)), then the regrasp's commanded force (N), which only a model with
     ``use_target_force`` reads (``model.network.TARGET_FORCE_COLUMN``)."""
@@ -47,8 +48,13 @@ class GraspDataset(torch.utils.data.Dataset):
     round). ``kinds`` and ``objects`` filter; ``label`` picks the simulator's (``label_sim``)
     or the tactile detector's (``label_tactile``) outcome."""
 
-    def __init__(self, root: str | Path | Iterable[str | Path], kinds: Iterable[str] = KINDS,
-                 objects: Iterable[str] | None = None, label: str = F.LABEL_SIM):  # fmt: skip
+    def __init__(
+        self,
+        root: str | Path | Iterable[str | Path],
+        kinds: Iterable[str] = KINDS,
+        objects: Iterable[str] | None = None,
+        label: str = F.LABEL_SIM,
+    ):
         self.roots = dataset_roots(root)
         self.root = self.roots[0]
         self.kinds = tuple(kinds)
@@ -100,8 +106,10 @@ class GraspDataset(torch.utils.data.Dataset):
         try:
             return self._read(self._file(s), r)
         except OSError as exc:  # a corrupt chunk fails inside HDF5's filters, naming no file
-            raise DatasetError(f"{self.shards[s]}: row {r} is unreadable ({exc}); `regrasp "
-                               "dataset verify` names every broken shard") from exc  # fmt: skip
+            raise DatasetError(
+                f"{self.shards[s]}: row {r} is unreadable ({exc}); `regrasp "
+                "dataset verify` names every broken shard"
+            ) from exc
 
     def _read(self, f, r: int) -> dict[str, Any]:
         item: dict[str, Any] = {name: torch.from_numpy(f[name][r]) for name in IMAGE_FIELDS}
@@ -109,8 +117,9 @@ class GraspDataset(torch.utils.data.Dataset):
         item[F.POSE] = torch.from_numpy(pose)
         item[F.ACTION] = torch.from_numpy(action)
         item[F.ACTION_GRIPPER_FRAME] = torch.from_numpy(frame)
-        item[F.ACTION_VECTOR] = torch.from_numpy(action_vector(action, pose, frame,
-                                                               f[F.FORCE_AFTER][r]))  # fmt: skip
+        item[F.ACTION_VECTOR] = torch.from_numpy(
+            action_vector(action, pose, frame, f[F.FORCE_AFTER][r])
+        )
         for name in (F.FORCE_BEFORE, F.FORCE_AFTER):
             item[name] = torch.tensor(float(f[name][r]))
         item[F.LABEL] = torch.tensor(float(f[self.label][r]))

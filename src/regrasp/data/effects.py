@@ -56,14 +56,20 @@ def action_effects(root: str | Path | list) -> dict:
     height_edges = np.quantile(height, np.linspace(0, 1, HEIGHT_BINS + 1))
     by_force, force_trials = _rates(success, _cells(force, force_edges), FORCE_BANDS)
     h_cells, dz_cells = _cells(height, height_edges), _cells(dz, dz_edges)
-    grid = [_rates(success[h_cells == h], dz_cells[h_cells == h], DZ_BINS)
-            for h in range(HEIGHT_BINS)]  # fmt: skip
-    return {"trials": len(success), "success_rate": float(success.mean()),
-            "force_edges_n": force_edges.tolist(), "by_force": by_force,
-            "by_force_trials": force_trials,
-            "dz_edges_m": dz_edges.tolist(), "height_edges_m": height_edges.tolist(),
-            "by_dz_and_height": [g[0] for g in grid],
-            "by_dz_and_height_trials": [g[1] for g in grid]}  # fmt: skip
+    grid = [
+        _rates(success[h_cells == h], dz_cells[h_cells == h], DZ_BINS) for h in range(HEIGHT_BINS)
+    ]
+    return {
+        "trials": len(success),
+        "success_rate": float(success.mean()),
+        "force_edges_n": force_edges.tolist(),
+        "by_force": by_force,
+        "by_force_trials": force_trials,
+        "dz_edges_m": dz_edges.tolist(),
+        "height_edges_m": height_edges.tolist(),
+        "by_dz_and_height": [g[0] for g in grid],
+        "by_dz_and_height_trials": [g[1] for g in grid],
+    }
 
 
 def _cell(rate, trials: int) -> str:
@@ -80,12 +86,20 @@ def format_effects(e: dict) -> str:
     fe, de, he = e["force_edges_n"], e["dz_edges_m"], e["height_edges_m"]
     force_head = " | ".join(f"{fe[i]:.1f}-{fe[i + 1]:.1f}" for i in range(len(fe) - 1))
     dz_head = " | ".join(f"{de[i] * 100:+.0f}..{de[i + 1] * 100:+.0f}" for i in range(len(de) - 1))
-    lines = [f"{e['trials']} trials, {e['success_rate']:.1%} held.", "",
-             "Success by the regrasp's force (trials):", "",
-             f"| force (N) | {force_head} |", "|---" * len(fe) + "|",
-             _row("success", e["by_force"], e["by_force_trials"]), "",
-             "Success by vertical motion and first-grasp height (trials):", "",
-             f"| first grasp z (cm) \\ dz (cm) | {dz_head} |", "|---" * len(de) + "|"]  # fmt: skip
+    lines = [
+        f"{e['trials']} trials, {e['success_rate']:.1%} held.",
+        "",
+        "Success by the regrasp's force (trials):",
+        "",
+        f"| force (N) | {force_head} |",
+        "|---" * len(fe) + "|",
+        _row("success", e["by_force"], e["by_force_trials"]),
+        "",
+        "Success by vertical motion and first-grasp height (trials):",
+        "",
+        f"| first grasp z (cm) \\ dz (cm) | {dz_head} |",
+        "|---" * len(de) + "|",
+    ]
     for h, (rates, trials) in enumerate(
         zip(e["by_dz_and_height"], e["by_dz_and_height_trials"], strict=True)
     ):

@@ -21,10 +21,18 @@ TRIAL_KINDS = ("grasp", "evaluate")  # the example that carries its trial's outc
 NO_ACTION_KINDS = ("evaluate",)  # examples without an action or a pose: no-action models only
 UNKNOWN = -1  # seed and gel of an example recorded on a real robot
 # What a calibration split holds out of the training set (data.splits.split_rows).
-CALIBRATE_ON = ("trials", "objects")
-__all__ = ["ALL_FIELDS", "CALIBRATE_ON", "IMAGE_FIELDS", "KINDS", "NO_ACTION_KINDS",
-           "READABLE_SCHEMA_VERSIONS", "SCHEMA_VERSION", "STRING_FIELDS", "TRIAL_KINDS",
-           "UNKNOWN", "VECTOR_FIELDS"]  # fmt: skip
+__all__ = [
+    "ALL_FIELDS",
+    "IMAGE_FIELDS",
+    "KINDS",
+    "NO_ACTION_KINDS",
+    "READABLE_SCHEMA_VERSIONS",
+    "SCHEMA_VERSION",
+    "STRING_FIELDS",
+    "TRIAL_KINDS",
+    "UNKNOWN",
+    "VECTOR_FIELDS",
+]
 # name -> (dtype, per-example shape); images are uint8 H x W x 3 of the sensors' config.
 VECTOR_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
     F.POSE: (np.float32, (4,)),

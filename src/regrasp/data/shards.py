@@ -113,8 +113,10 @@ def open_shard(path: Path) -> h5py.File:
     try:
         version = int(f.attrs.get("schema_version", -1))
         if version not in READABLE_SCHEMA_VERSIONS:
-            raise DatasetError(f"{path}: schema version {version}, this regrasp reads versions "
-                               f"{', '.join(map(str, READABLE_SCHEMA_VERSIONS))}")  # fmt: skip
+            raise DatasetError(
+                f"{path}: schema version {version}, this regrasp reads versions "
+                f"{', '.join(map(str, READABLE_SCHEMA_VERSIONS))}"
+            )
         missing = [name for name in ALL_FIELDS if name not in f]
         if missing:
             raise DatasetError(f"{path}: missing datasets {missing}")
@@ -217,8 +219,10 @@ def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...
         for key in keys:
             if old.get(key) != meta[key]:
                 what = key.replace("_", " ")
-                raise DatasetError(f"{out} was made with a different {what}; resume with the "
-                                   "same settings, or use a new folder")  # fmt: skip
+                raise DatasetError(
+                    f"{out} was made with a different {what}; resume with the "
+                    "same settings, or use a new folder"
+                )
     else:
         fileio.write_text(path, json.dumps(meta, indent=2))
     for stale in out.glob("shard-*.h5.tmp"):
@@ -228,8 +232,11 @@ def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...
         problem = verify_shard(shard)
         if problem is not None:  # kept for inspection, out of the dataset; its trials redone
             shard.rename(shard.with_name(shard.name + BROKEN_SUFFIX))
-            print(f"quarantined {problem}; renamed to {shard.name + BROKEN_SUFFIX}, its trials "
-                  "are made again", file=sys.stderr)  # fmt: skip
+            print(
+                f"quarantined {problem}; renamed to {shard.name + BROKEN_SUFFIX}, its trials "
+                "are made again",
+                file=sys.stderr,
+            )
             continue
         ids = read_index(shard)[F.TRIAL_ID]
         dup = done.intersection(ids.tolist())

@@ -15,7 +15,6 @@ import numpy as np
 
 from regrasp import fileio
 from regrasp.data.dataset import GraspDataset
-from regrasp.data.schema import CALIBRATE_ON
 from regrasp.errors import ConfigError, RegraspError
 
 SPLIT_NAMES = ("train", "calib", "val")
@@ -27,14 +26,16 @@ def object_folds(names: Iterable[str], k: int, seed: int = 0) -> list[list[str]]
     object instance), reproducibly for a seed."""
     unique = sorted(set(names))
     if k < 2 or k > len(unique):
-        raise ConfigError("folds", f"must be within [2, number of objects ({len(unique)})], "
-                                   f"got {k}")  # fmt: skip
+        raise ConfigError(
+            "folds", f"must be within [2, number of objects ({len(unique)})], got {k}"
+        )
     order = np.random.default_rng(seed).permutation(len(unique))
     return [sorted(unique[j] for j in order[i::k]) for i in range(k)]
 
 
-def split_trials(trial_keys: np.ndarray, fraction: float, seed: int, salt: int,
-                 among: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+def split_trials(
+    trial_keys: np.ndarray, fraction: float, seed: int, salt: int, among: np.ndarray | None = None
+) -> np.ndarray:
     """Boolean mask of rows whose trial falls in a reproducible random ``fraction`` of the
     trials (of those in rows ``among``, when given); at least one trial."""
     unique = np.unique(trial_keys if among is None else trial_keys[among])
@@ -45,16 +46,17 @@ def split_trials(trial_keys: np.ndarray, fraction: float, seed: int, salt: int,
     return np.isin(trial_keys, list(chosen))
 
 
-def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction: float,
-               folds: int | None = None, fold: int | None = None,
-               calibrate_on: str = "trials") -> dict[str, np.ndarray]:  # fmt: skip
+def split_rows(
+    ds: GraspDataset,
+    seed: int,
+    calib_fraction: float,
+    val_fraction: float,
+    folds: int | None = None,
+    fold: int | None = None,
+) -> dict[str, np.ndarray]:
     """Row masks of ``SPLIT_NAMES``: validation is fold ``fold`` of ``folds`` by object when
     folds are given, else ``val_fraction`` of the trials; calibration is ``calib_fraction`` of
-    the remaining trials, or with ``calibrate_on`` "objects" of the remaining objects (at
-    least one), so Platt scaling is fitted on objects the model never saw; the rest is
-    training."""
-    if calibrate_on not in CALIBRATE_ON:
-        raise ConfigError("calibrate_on", f"must be one of {CALIBRATE_ON}, got {calibrate_on!r}")
+    the remaining trials; the rest is training."""
     trials = ds.trial_keys()
     if folds:
         if fold is None or not 0 <= fold < folds:
@@ -62,30 +64,20 @@ def split_rows(ds: GraspDataset, seed: int, calib_fraction: float, val_fraction:
         is_val = np.isin(ds.object_names, object_folds(ds.object_names.tolist(), folds, seed)[fold])
     else:
         is_val = split_trials(trials, val_fraction, seed, salt=1)
-    if calibrate_on == "objects":
-        is_calib = ~is_val & _held_out_objects(ds.object_names, ~is_val, calib_fraction, seed)
-    else:
-        is_calib = ~is_val & split_trials(trials, calib_fraction, seed, salt=2, among=~is_val)
+    is_calib = ~is_val & split_trials(trials, calib_fraction, seed, salt=2, among=~is_val)
     masks = {"train": ~is_val & ~is_calib, "calib": is_calib, "val": is_val}
     if not all(m.any() for m in masks.values()):
         where = ", ".join(map(str, ds.roots))
-        raise RegraspError(f"{where}: too few trials to split into train, calibration and "
-                           f"validation ({len(np.unique(trials))} trials)")  # fmt: skip
+        raise RegraspError(
+            f"{where}: too few trials to split into train, calibration and "
+            f"validation ({len(np.unique(trials))} trials)"
+        )
     return masks
 
 
-def _held_out_objects(names: np.ndarray, among: np.ndarray, fraction: float,
-                      seed: int) -> np.ndarray:  # fmt: skip
-    """Rows of a reproducible random ``fraction`` of the objects in rows ``among`` (at least
-    one, never all)."""
-    objects = np.unique(names[among])
-    rng = np.random.default_rng([seed, 4])
-    n = min(max(1, round(fraction * len(objects))), len(objects) - 1)
-    return np.isin(names, rng.permutation(objects)[:n]) if n > 0 else np.zeros(len(names), bool)
-
-
-def bootstrap_member(ds: GraspDataset, masks: dict[str, np.ndarray], seed: int,
-                     member: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:  # fmt: skip
+def bootstrap_member(
+    ds: GraspDataset, masks: dict[str, np.ndarray], seed: int, member: int
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Ensemble member ``member``'s share of a split: its training rows (indices, repeated)
     are those of a bootstrap sample of the training objects -- as many draws as objects,
     with replacement, an object drawn twice contributes its rows twice -- and its
@@ -96,16 +88,20 @@ def bootstrap_member(ds: GraspDataset, masks: dict[str, np.ndarray], seed: int,
     drawn = np.random.default_rng([seed, 5, member]).choice(objects, size=len(objects))
     rows = np.concatenate([np.nonzero(train & (names == o))[0] for o in drawn])
     out_of_bag = train & ~np.isin(names, drawn)
-    return rows, {**masks, "train": train & np.isin(names, drawn),
-                  "calib": masks["calib"] | out_of_bag}  # fmt: skip
+    return rows, {
+        **masks,
+        "train": train & np.isin(names, drawn),
+        "calib": masks["calib"] | out_of_bag,
+    }
 
 
 def subsets(ds: GraspDataset, masks: dict[str, np.ndarray]) -> dict[str, GraspDataset]:
     return {name: ds.subset(np.nonzero(m)[0]) for name, m in masks.items()}
 
 
-def member_subsets(ds: GraspDataset, masks: dict[str, np.ndarray], seed: int, member: int
-                   ) -> tuple[dict[str, np.ndarray], dict[str, GraspDataset]]:  # fmt: skip
+def member_subsets(
+    ds: GraspDataset, masks: dict[str, np.ndarray], seed: int, member: int
+) -> tuple[dict[str, np.ndarray], dict[str, GraspDataset]]:
     """(masks, datasets) of a single model (``member`` -1) or of ensemble member
     ``member`` (``bootstrap_member``: its training rows repeated as drawn)."""
     if member < 0:
@@ -131,7 +127,8 @@ def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
         raise RegraspError(f"{path}: no saved splits (written by `regrasp train`)")
     saved = json.loads(path.read_text())
     if saved["data"] != [str(r) for r in ds.roots]:
-        raise RegraspError(f"{path}: the splits refer to {saved['data']}, not "
-                           f"{[str(r) for r in ds.roots]}")  # fmt: skip
+        raise RegraspError(
+            f"{path}: the splits refer to {saved['data']}, not {[str(r) for r in ds.roots]}"
+        )
     rows = np.nonzero(np.isin(ds.trial_keys(), saved["trial_keys"][name]))[0]
     return ds.subset(rows)

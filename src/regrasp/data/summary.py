@@ -38,6 +38,30 @@ def _ranges(ids: list[int]) -> list[str]:
     return [f"{a}-{b}" if a != b else str(a) for a, b in out]
 
 
+def _read_indexes(shards: list[Path], problems: list[str]):
+    """(kind counts, trial id -> (object, label_sim, label_tactile), trial id -> shard name,
+    examples, examples whose two labels agree) from the shards' indexes; a trial found in two
+    shards is added to ``problems``."""
+    kinds, trials, owner = Counter(), {}, {}
+    n = agree_examples = 0
+    for shard in shards:
+        idx = read_index(shard)
+        for t in set(idx[F.TRIAL_ID].tolist()):
+            if t in owner:
+                problems.append(
+                    f"trial {t} is in both {owner[t]} and {shard.name} (a copied shard?)"
+                )
+            owner[int(t)] = shard.name
+        n += len(idx[F.KIND])
+        kinds.update(idx[F.KIND].tolist())
+        agree_examples += int((idx[F.LABEL_SIM] == idx[F.LABEL_TACTILE]).sum())
+        grasp = np.isin(idx[F.KIND], TRIAL_KINDS)  # one example per trial: its outcome
+        columns = (F.TRIAL_ID, F.OBJECT_NAME, F.LABEL_SIM, F.LABEL_TACTILE)
+        for t, name, y, yt in zip(*(idx[c][grasp] for c in columns), strict=True):
+            trials[int(t)] = (str(name), int(y), int(yt))
+    return kinds, trials, owner, n, agree_examples
+
+
 def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
     """Counts per object and kind, trial success rate, tactile-label agreement, bytes; and
     what is wrong: trial ids in two shards, trials missing below the highest one (a removed
@@ -48,28 +72,9 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
     shards = list_shards(root)
     if not shards:
         raise DatasetError(f"{root}: no finalized shard-*.h5 files")
-    kinds, objects, trials = Counter(), Counter(), {}
-    agree_examples = 0
-    n = 0
     problems = [p for p in map(verify_shard, shards) if p] if verify else []
-    owner: dict[int, str] = {}
-    for shard in shards:
-        idx = read_index(shard)
-        for t in set(idx[F.TRIAL_ID].tolist()):
-            if t in owner:
-                problems.append(f"trial {t} is in both {owner[t]} and {shard.name} (a copied "
-                                "shard?)")  # fmt: skip
-            owner[int(t)] = shard.name
-        n += len(idx[F.KIND])
-        kinds.update(idx[F.KIND].tolist())
-        agree_examples += int((idx[F.LABEL_SIM] == idx[F.LABEL_TACTILE]).sum())
-        grasp = np.isin(idx[F.KIND], TRIAL_KINDS)  # one example per trial: its outcome
-        for t, name, y, yt in zip(idx[F.TRIAL_ID][grasp], idx[F.OBJECT_NAME][grasp],
-                                  idx[F.LABEL_SIM][grasp], idx[F.LABEL_TACTILE][grasp],
-                                  strict=True):  # fmt: skip
-            trials[int(t)] = (str(name), int(y), int(yt))
-    for name, _, _ in trials.values():
-        objects[name] += 1
+    kinds, trials, owner, n, agree_examples = _read_indexes(shards, problems)
+    objects = Counter(name for name, _, _ in trials.values())
     successes = sum(y for _, y, _ in trials.values())
     agree = sum(y == yt for _, y, yt in trials.values())
     total_bytes = sum(p.stat().st_size for p in shards)
@@ -101,8 +106,11 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
 
 
 def format_summary(s: dict[str, Any]) -> str:
-    judge = "the simulator" if s.get("source", "simulation") == "simulation" else (
-        f"the {s['source']} dataset's labels")  # fmt: skip
+    judge = (
+        "the simulator"
+        if s.get("source", "simulation") == "simulation"
+        else (f"the {s['source']} dataset's labels")
+    )
     lines = [
         f"{s['root']}: {s['examples']} examples from {s['trials']} trials "
         f"({s['examples_per_trial']:.2f} per trial; the paper: 18,070 from 6,450 = 2.80), "
@@ -115,8 +123,10 @@ def format_summary(s: dict[str, Any]) -> str:
     ]
     lines += [f"  {name:<24} {count}" for name, count in s["objects"].items()]
     if s["missing_trials"]:
-        lines.append(f"missing trials {', '.join(s['missing_trials'])} (a removed shard? the "
-                     "same `regrasp collect` command collects them again)")  # fmt: skip
+        lines.append(
+            f"missing trials {', '.join(s['missing_trials'])} (a removed shard? the "
+            "same `regrasp collect` command collects them again)"
+        )
     if s["quarantined"]:
         lines.append(f"quarantined (found corrupt, not read): {', '.join(s['quarantined'])}")
     lines += [f"problem: {p}" for p in s["problems"]]
@@ -151,8 +161,18 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
     tiles = []
     for shard, r in _pick(root, n, seed):
         with open_shard(shard) as f:
-            ex = {k: f[k][r] for k in (*F.IMAGE_FIELDS, F.ACTION, F.LABEL_SIM, F.KIND,
-                                       F.OBJECT_NAME, F.FORCE_BEFORE, F.FORCE_AFTER)}  # fmt: skip
+            ex = {
+                k: f[k][r]
+                for k in (
+                    *F.IMAGE_FIELDS,
+                    F.ACTION,
+                    F.LABEL_SIM,
+                    F.KIND,
+                    F.OBJECT_NAME,
+                    F.FORCE_BEFORE,
+                    F.FORCE_AFTER,
+                )
+            }
         tiles.append(_tile(ex))
     cols = min(3, len(tiles))
     rows = math.ceil(len(tiles) / cols)
@@ -168,8 +188,10 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
 def _tile(ex: dict[str, Any]) -> Image.Image:
     size = 120
     front = Image.fromarray(ex[F.RGB]).resize((size, size))
-    diffs = [Image.fromarray(tactile_change(*F.state_images(ex, s))).resize((size * 4 // 3, size))
-             for s in F.SIDES]  # fmt: skip
+    diffs = [
+        Image.fromarray(tactile_change(*F.state_images(ex, s))).resize((size * 4 // 3, size))
+        for s in F.SIDES
+    ]
     tile = Image.new("RGB", (size + 2 * (size * 4 // 3) + 12, size + 46), (255, 255, 255))
     x = 2
     for img in [front, *diffs]:
@@ -183,10 +205,11 @@ def _tile(ex: dict[str, Any]) -> Image.Image:
         forces, motion = "", "recorded grasp, as it was: no action"
     else:
         forces = f"  {ex[F.FORCE_BEFORE]:.1f} -> {ex[F.FORCE_AFTER]:.1f} N"
-        motion = (f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
-                  f"turn {math.degrees(a[3]):+.0f} deg")  # fmt: skip
+        motion = (
+            f"move {a[0] * 100:+.1f} {a[1] * 100:+.1f} {a[2] * 100:+.1f} cm, "
+            f"turn {math.degrees(a[3]):+.0f} deg"
+        )
     draw.text((4, size + 5), f"{ex[F.OBJECT_NAME].decode()}  [{kind}]{forces}", fill=(0, 0, 0))
     draw.text((4, size + 19), motion, fill=(0, 0, 0))
-    draw.text((4, size + 32), "HELD" if ok else "DROPPED",
-              fill=(0, 128, 0) if ok else (200, 0, 0))  # fmt: skip
+    draw.text((4, size + 32), "HELD" if ok else "DROPPED", fill=(0, 128, 0) if ok else (200, 0, 0))
     return tile

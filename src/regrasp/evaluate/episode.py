@@ -12,6 +12,7 @@ import numpy as np
 
 from regrasp.errors import RegraspError
 from regrasp.policy.base import Policy
+from regrasp.sim.config import MAX_REGRASPS
 from regrasp.sim.episode import approach, place_object, regrasp
 from regrasp.sim.world import World
 
@@ -36,25 +37,37 @@ class Episode:
 
 
 def _executed(motion: np.ndarray, force_n: float, predicted: float | None, lift: bool) -> dict:
-    return {"dx_m": float(motion[0]), "dy_m": float(motion[1]), "dz_m": float(motion[2]),
-            "dyaw_rad": float(motion[3]), "force_n": force_n,
-            "predicted_success": None if predicted is None else float(predicted),
-            "lift": bool(lift)}  # fmt: skip
+    return {
+        "dx_m": float(motion[0]),
+        "dy_m": float(motion[1]),
+        "dz_m": float(motion[2]),
+        "dyaw_rad": float(motion[3]),
+        "force_n": force_n,
+        "predicted_success": None if predicted is None else float(predicted),
+        "lift": bool(lift),
+    }
 
 
-def run_episode(world: World, policy: Policy, object_name: str, rng: np.random.Generator,
-                max_regrasps: int = 10) -> Episode:  # fmt: skip
+def run_episode(
+    world: World,
+    policy: Policy,
+    object_name: str,
+    rng: np.random.Generator,
+    max_regrasps: int = MAX_REGRASPS,
+) -> Episode:
     """Random object pose, the policy's start pose with open fingers, then its actions; at
     the regrasp limit the current grasp is lifted."""
     place_object(world, object_name, rng)
     return run_placed(world, policy, rng, max_regrasps)
 
 
-def run_placed(world: World, policy: Policy, rng: np.random.Generator,
-               max_regrasps: int = 10) -> Episode:  # fmt: skip
+def run_placed(
+    world: World, policy: Policy, rng: np.random.Generator, max_regrasps: int = MAX_REGRASPS
+) -> Episode:
     """``run_episode`` from the object as it is now placed (the oracle replays placements). A
     policy may start again from a fresh look (``Action.refit``) once per episode."""
     object_name = world.object.name
+    policy.reset()
     approach(world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng))
     closes = refits = 0
     done: list[dict] = []
@@ -62,22 +75,28 @@ def run_placed(world: World, policy: Policy, rng: np.random.Generator,
         action = policy.act(world.observe(), rng)
         if action.refit:
             if refits >= MAX_REFITS:
-                raise RegraspError(f"policy {policy.name!r} asked to start again more than "
-                                   f"{MAX_REFITS} time(s) in one episode")  # fmt: skip
+                raise RegraspError(
+                    f"policy {policy.name!r} asked to start again more than "
+                    f"{MAX_REFITS} time(s) in one episode"
+                )
             refits += 1
             world.open()
-            approach(world, policy.start(world.scene_point_cloud(),
-                                         world.front_camera_pose()[0], rng))  # fmt: skip
+            approach(
+                world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
+            )
             continue
         if action.keep_grasp and closes > 0:
             success = world.lift_and_hold()
-            return Episode(object_name, success, closes - 1, world.force_command_n, False, done,
-                           refits)  # fmt: skip
+            return Episode(
+                object_name, success, closes - 1, world.force_command_n, False, done, refits
+            )
         closes += 1
         forced = not action.lift and closes > max_regrasps
         step = regrasp(world, action.motion, action.force_n, lift=action.lift or forced)
-        done.append(_executed(step.motion, step.force_n, action.predicted_success,
-                              action.lift or forced))  # fmt: skip
+        done.append(
+            _executed(step.motion, step.force_n, action.predicted_success, action.lift or forced)
+        )
         if step.success is not None:
-            return Episode(object_name, bool(step.success), closes - 1, step.force_n, forced,
-                           done, refits)  # fmt: skip
+            return Episode(
+                object_name, bool(step.success), closes - 1, step.force_n, forced, done, refits
+            )

@@ -17,13 +17,21 @@ from regrasp.errors import ConfigError
 from regrasp.evaluate.episode import run_episode
 from regrasp.evaluate.run import episode_rng, world_for
 from regrasp.evaluate.table2 import episode_stats
+from regrasp.sim.config import MAX_REGRASPS
 from regrasp.sim.objects import ObjectSet
 
 PAPER = {"max_success": (95, 100, 20.0), "min_force": (94, 100, 10.0)}
 
 
-def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, out: Path,
-                         trials: int, seed: int, max_regrasps: int = 10) -> dict:  # fmt: skip
+def min_force_experiment(
+    objects: ObjectSet,
+    object_name: str,
+    policies: dict,
+    out: Path,
+    trials: int,
+    seed: int,
+    max_regrasps: int = MAX_REGRASPS,
+) -> dict:
     """``policies``: objective name -> policy. Same object poses for both objectives."""
     if trials < 1:
         raise ConfigError("trials", f"must be at least 1, got {trials}")
@@ -31,21 +39,30 @@ def min_force_experiment(objects: ObjectSet, object_name: str, policies: dict, o
     world = world_for(objects, next(iter(policies.values())))
     results = {}
     for objective, policy in policies.items():
-        eps = [run_episode(world, policy, object_name, episode_rng(seed, object_name, t),
-                           max_regrasps) for t in range(trials)]  # fmt: skip
-        results[objective] = {**episode_stats(eps),
-                              "forces_n": [e.force_n for e in eps if e.success]}  # fmt: skip
+        eps = [
+            run_episode(world, policy, object_name, episode_rng(seed, object_name, t), max_regrasps)
+            for t in range(trials)
+        ]
+        results[objective] = {
+            **episode_stats(eps),
+            "forces_n": [e.force_n for e in eps if e.success],
+        }
     world.close_renderer()
     out.mkdir(parents=True, exist_ok=True)
     fileio.write_text(out / "min_force.json", json.dumps(results, indent=2))
-    lines = [f"Minimum-force grasps of `{object_name}` ({trials} grasps per objective).", "",
-             "| Objective | Success, ours | Mean force of successes, ours | Paper (real robot) |",
-             "|---|---|---|---|"]  # fmt: skip
+    lines = [
+        f"Minimum-force grasps of `{object_name}` ({trials} grasps per objective).",
+        "",
+        "| Objective | Success, ours | Mean force of successes, ours | Paper (real robot) |",
+        "|---|---|---|---|",
+    ]
     for objective, r in results.items():
         pk, pn, pf = PAPER[objective]
-        lines.append(f"| {objective} | {r['successes']}/{r['trials']} ({r['success_rate']:.0%}, "
-                     f"Wilson 95% [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}]) | "
-                     f"{r['mean_force_n']:.1f} N | {pk}/{pn} at {pf:.0f} N |")  # fmt: skip
+        lines.append(
+            f"| {objective} | {r['successes']}/{r['trials']} ({r['success_rate']:.0%}, "
+            f"Wilson 95% [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}]) | "
+            f"{r['mean_force_n']:.1f} N | {pk}/{pn} at {pf:.0f} N |"
+        )
     _histogram(results, out / "min_force_hist.png", world.config.action_ranges().force_range_n)
     fileio.write_text(out / "min_force.md", "\n".join(lines) + "\n")  # written last
     return results
@@ -56,8 +73,12 @@ def _histogram(results: dict, path: Path, force_range_n: tuple[float, float]) ->
     fig, ax = plt.subplots(figsize=(5, 3.2))
     bins = np.linspace(*force_range_n, 15)
     for objective, r in results.items():
-        ax.hist(r["forces_n"], bins=bins, alpha=0.6,
-                label=f"{objective} (mean {r['mean_force_n']:.1f} N)")  # fmt: skip
+        ax.hist(
+            r["forces_n"],
+            bins=bins,
+            alpha=0.6,
+            label=f"{objective} (mean {r['mean_force_n']:.1f} N)",
+        )
     ax.set(xlabel="grasping force of successful grasps (N)", ylabel="grasps")
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import copy
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +30,7 @@ from regrasp.evaluate.run import episode_rng
 from regrasp.parallel import map_unordered
 from regrasp.plan.actions import sample_candidates
 from regrasp.policy.baselines import CylinderPolicy
+from regrasp.sim.config import CYLINDER_FORCE_N, MAX_REGRASPS
 from regrasp.sim.episode import approach_first_grasp, place_object, regrasp
 from regrasp.sim.objects import name_seed
 from regrasp.sim.world import World
@@ -43,15 +44,12 @@ class OracleConfig:
     starts: int = 5  # evaluation placements per object
     actions: int = 40  # random regrasps replayed from each start
     seed: int = 0
-    close_force_n: float = 10.0  # close in place, and the cylinder baseline's force
-    max_regrasps: int = 10  # of the cylinder baseline's episode (it lifts at once)
+    close_force_n: float = CYLINDER_FORCE_N  # close in place, and the cylinder baseline's force
+    max_regrasps: int = MAX_REGRASPS  # of the cylinder baseline's episode (it lifts at once)
     checkpoint: str | None = None  # a model whose planner choice and ranking are measured
     checkpoint_sha256: str = ""
-    # The planner making that choice (policy.build.build_policy's options).
-    objective: str = "max_success"
-    search: str = "random"
-    kappa: float = 1.0
-    trust_region: float = 0.0
+    # The learned policy making that choice: a PolicyConfig.to_dict() (empty: no model).
+    policy: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.starts < 1:
@@ -90,8 +88,9 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
     approach_first_grasp(world, rng)
     s0 = world.get_state()
     ranges = world.config.action_ranges()
-    actions = sample_candidates(np.random.default_rng([cfg.seed, name_seed(name), start, 1]),
-                                cfg.actions, 0, ranges)  # fmt: skip
+    actions = sample_candidates(
+        np.random.default_rng([cfg.seed, name_seed(name), start, 1]), cfg.actions, 0, ranges
+    )
     out = {
         "object": name,
         "start": start,
@@ -103,6 +102,7 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
     if policy is not None:
         world.reset_to(s0)
         obs0 = world.observe()
+        policy.reset()  # each start is a decision of its own
         out["predicted"] = policy.score_fn(obs0)(actions).astype(float).tolist()
         choice = policy.act(obs0, rng)
         out["choice"] = [*map(float, choice.motion), float(choice.force_n)]
@@ -147,8 +147,10 @@ class _Measurer:
 def _prepare(out: Path, sets: dict, cfg: OracleConfig) -> None:
     """Create or check the run folder: another configuration (other than more starts) or
     other objects is refused rather than mixed."""
-    meta = {"config": {k: v for k, v in cfg.to_dict().items() if k != "starts"},
-            "objects": {s: o.content_sha256 for s, o in sets.items()}}  # fmt: skip
+    meta = {
+        "config": {k: v for k, v in cfg.to_dict().items() if k != "starts"},
+        "objects": {s: o.content_sha256 for s, o in sets.items()},
+    }
     path = out / CONFIG_FILE
     (out / PARTS).mkdir(parents=True, exist_ok=True)
     if path.exists():
@@ -157,15 +159,23 @@ def _prepare(out: Path, sets: dict, cfg: OracleConfig) -> None:
         defaults = {k: v for k, v in OracleConfig().to_dict().items() if k != "starts"}
         old["config"] = {**defaults, **old.get("config", {})}
         if old != json.loads(json.dumps(meta)):
-            raise RegraspError(f"{out} holds an oracle run with other settings or objects; "
-                               "use the same ones (more starts may be added) or a new "
-                               "folder")  # fmt: skip
+            raise RegraspError(
+                f"{out} holds an oracle run with other settings or objects; "
+                "use the same ones (more starts may be added) or a new "
+                "folder"
+            )
     else:
         fileio.write_text(path, json.dumps(meta, indent=2))
 
 
-def run_oracle(sets: dict, cfg: OracleConfig, out: Path, workers: int = 1,
-               policy_factory=None, progress: bool = True) -> dict:  # fmt: skip
+def run_oracle(
+    sets: dict,
+    cfg: OracleConfig,
+    out: Path,
+    workers: int = 1,
+    policy_factory=None,
+    progress: bool = True,
+) -> dict:
     """Measure every start of every object of ``sets`` (set name -> ObjectSet) into ``out``
     (resuming: finished starts are kept), then write oracle.json, oracle.md and oracle.png."""
     from tqdm import tqdm
@@ -176,8 +186,13 @@ def run_oracle(sets: dict, cfg: OracleConfig, out: Path, workers: int = 1,
         raise ConfigError("workers", f"must be at least 1, got {workers}")
     out = Path(out)
     _prepare(out, sets, cfg)
-    jobs = [(s, name, t) for s, objects in sets.items() for name in objects.names()
-            for t in range(cfg.starts) if not part_path(out, s, name, t).is_file()]  # fmt: skip
+    jobs = [
+        (s, name, t)
+        for s, objects in sets.items()
+        for name in objects.names()
+        for t in range(cfg.starts)
+        if not part_path(out, s, name, t).is_file()
+    ]
     with tqdm(total=len(jobs), disable=not progress, desc="oracle", unit="start") as bar:
         results = map_unordered(_Measurer, (sets, cfg, policy_factory), jobs, workers)
         for (s, name, t), result in results:

@@ -17,6 +17,7 @@ from regrasp import fileio
 from regrasp.errors import ConfigError, RegraspError
 from regrasp.evaluate.episode import Episode, run_episode
 from regrasp.evaluate.run import episode_rng, world_for
+from regrasp.sim.config import MAX_REGRASPS
 from regrasp.sim.montage import side_by_side, state_tiles
 from regrasp.sim.objects import ObjectSet
 from regrasp.sim.world import World
@@ -34,9 +35,11 @@ def frame(world: World, height_px: int = 200, tactile: str = "difference") -> np
     tiles = side_by_side(state_tiles(world.observe(), tactile), height_px)
     canvas = Image.new("RGB", (tiles.width + tiles.width % 2, tiles.height + 20), (255,) * 3)
     canvas.paste(tiles, (0, 0))
-    text = (f"t = {world.time_s:5.2f} s   force {world.force_command_n:4.1f} N   "
-            f"gripper z {world.pose()[2] * 100:4.1f} cm   object z "
-            f"{world.object_com()[2] * 100:4.1f} cm")  # fmt: skip
+    text = (
+        f"t = {world.time_s:5.2f} s   force {world.force_command_n:4.1f} N   "
+        f"gripper z {world.pose()[2] * 100:4.1f} cm   object z "
+        f"{world.object_com()[2] * 100:4.1f} cm"
+    )
     ImageDraw.Draw(canvas).text((4, tiles.height + 4), text, fill=(0, 0, 0))
     return np.asarray(canvas)
 
@@ -51,10 +54,17 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
         raise RegraspError("no frames to write")
 
     def write_gif(tmp: str) -> None:
-        images = [Image.fromarray(f).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
-                  for f in frames]  # fmt: skip
-        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], loop=0,
-                       duration=round(1000 / fps))  # fmt: skip
+        images = [
+            Image.fromarray(f).quantize(colors=255, method=Image.Quantize.MEDIANCUT) for f in frames
+        ]
+        images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            loop=0,
+            duration=round(1000 / fps),
+        )
 
     def write_mp4(tmp: str) -> None:
         import imageio_ffmpeg
@@ -62,9 +72,15 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
         h, w = frames[0].shape[:2]
         with warnings.catch_warnings():  # ffmpeg is forked and exec'd at once: safe
             warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called")
-            writer = imageio_ffmpeg.write_frames(tmp, (w, h), fps=fps, codec="libx264",
-                                                 pix_fmt_out="yuv420p", quality=7,
-                                                 macro_block_size=2)  # fmt: skip
+            writer = imageio_ffmpeg.write_frames(
+                tmp,
+                (w, h),
+                fps=fps,
+                codec="libx264",
+                pix_fmt_out="yuv420p",
+                quality=7,
+                macro_block_size=2,
+            )
             writer.send(None)
             for f in frames:
                 writer.send(np.ascontiguousarray(f))
@@ -73,9 +89,16 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> None:
     fileio.replace_atomically(path, write_gif if suffix == ".gif" else write_mp4, suffix)
 
 
-def record_episode(objects: ObjectSet, object_name: str, policy, out: Path, seed: int = 0,
-                   fps: float = 10.0, max_regrasps: int = 10,
-                   tactile: str = "difference") -> tuple[Episode, int]:  # fmt: skip
+def record_episode(
+    objects: ObjectSet,
+    object_name: str,
+    policy,
+    out: Path,
+    seed: int = 0,
+    fps: float = 10.0,
+    max_regrasps: int = MAX_REGRASPS,
+    tactile: str = "difference",
+) -> tuple[Episode, int]:
     """Run the evaluation's episode 0 of ``object_name`` (the same placement as ``evaluate``
     with this seed) with frames every 1/fps simulated seconds; write ``out``."""
     out = Path(out)
@@ -92,8 +115,9 @@ def record_episode(objects: ObjectSet, object_name: str, policy, out: Path, seed
     world.frame_interval_s = 1.0 / fps
     world.frame_hook = lambda w: frames.append(frame(w, tactile=tactile))
     try:
-        episode = run_episode(world, policy, object_name, episode_rng(seed, object_name, 0),
-                              max_regrasps)  # fmt: skip
+        episode = run_episode(
+            world, policy, object_name, episode_rng(seed, object_name, 0), max_regrasps
+        )
     finally:
         world.frame_hook = None
         world.close_renderer()

@@ -20,6 +20,7 @@ from regrasp.sim.objects import ObjectSet, name_seed
 from regrasp.sim.world import World
 
 EVALUATION_FILES = ("table2.md", "table2.csv", "episodes.jsonl", "metrics.json")
+CONFIG_FILE = "config.json"  # how an evaluation was made: its arguments, policy, provenance
 
 
 def episode_rng(seed: int, object_name: str, trial: int) -> np.random.Generator:
@@ -33,6 +34,20 @@ def world_for(objects: ObjectSet, policy, sim: SimConfig | None = None) -> World
     return World(objects, sim or getattr(policy, "sim", None) or SimConfig())
 
 
+def write_evaluation_config(out: Path, arguments: dict, policy_config=None, **extra) -> None:
+    """``out/config.json``: the evaluation's ``arguments``, the resolved ``policy_config`` (a
+    ``PolicyConfig``; None for a policy without one) and where the result came from."""
+    from regrasp.provenance import provenance
+
+    config = {
+        **arguments,
+        "policy_config": None if policy_config is None else policy_config.to_dict(),
+        "provenance": provenance(),
+        **extra,
+    }
+    fileio.write_text(Path(out) / CONFIG_FILE, json.dumps(config, indent=2, default=str))
+
+
 def check_evaluate(trials: int, max_regrasps: int) -> None:
     """``evaluate``'s counts checked, before anything is run or written (ConfigError)."""
     if trials < 1:
@@ -41,9 +56,17 @@ def check_evaluate(trials: int, max_regrasps: int) -> None:
         raise ConfigError("max_regrasps", f"must be at least 0, got {max_regrasps}")
 
 
-def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, seed: int,
-             max_regrasps: int, progress: bool = True,
-             sim: SimConfig | None = None) -> dict:  # fmt: skip
+def evaluate(
+    objects: ObjectSet,
+    set_name: str,
+    policy,
+    out: Path,
+    trials: int,
+    seed: int,
+    max_regrasps: int,
+    progress: bool = True,
+    sim: SimConfig | None = None,
+) -> dict:
     from tqdm import tqdm
 
     check_evaluate(trials, max_regrasps)
@@ -62,7 +85,8 @@ def evaluate(objects: ObjectSet, set_name: str, policy, out: Path, trials: int, 
     results = {policy.name: result}
     fileio.write_text(out / "table2.md", markdown(results, set_name))
     fileio.write_text(out / "table2.csv", to_csv(results))
-    fileio.write_text(out / "episodes.jsonl",
-                      "".join(json.dumps(e.to_dict()) + "\n" for e in episodes))  # fmt: skip
+    fileio.write_text(
+        out / "episodes.jsonl", "".join(json.dumps(e.to_dict()) + "\n" for e in episodes)
+    )
     fileio.write_text(out / "metrics.json", json.dumps(result, indent=2))  # written last
     return result

@@ -34,10 +34,15 @@ def episode_stats(eps: list[Episode]) -> dict:
     k = sum(e.success for e in eps)
     good = [e.force_n for e in eps if e.success]
     lo, hi = wilson_interval(k, len(eps))
-    return {"trials": len(eps), "successes": k, "success_rate": k / len(eps),
-            "wilson_low": lo, "wilson_high": hi,
-            "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
-            "mean_force_n": float(np.mean(good)) if good else float("nan")}  # fmt: skip
+    return {
+        "trials": len(eps),
+        "successes": k,
+        "success_rate": k / len(eps),
+        "wilson_low": lo,
+        "wilson_high": hi,
+        "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
+        "mean_force_n": float(np.mean(good)) if good else float("nan"),
+    }
 
 
 def aggregate(episodes: list[Episode]) -> dict:
@@ -73,26 +78,52 @@ def markdown(results: dict[str, dict], set_name: str, paper_set: str | None = No
     ov = {p: results[p]["overall"] for p in policies}
     paper = PAPER_TABLE2.get(paper_set or set_name, {})
     summary = [
-        ("**Average** (Wilson 95%)", lambda o: f"**{o['set_average']:.1%}** "
-                                               f"[{o['wilson_low']:.0%}, {o['wilson_high']:.0%}]"),
+        (
+            "**Average** (Wilson 95%)",
+            lambda o: f"**{o['set_average']:.1%}** [{o['wilson_low']:.0%}, {o['wilson_high']:.0%}]",
+        ),
         ("Mean regrasps", lambda o: f"{o['mean_regrasps']:.2f}"),
         ("Mean force of successes (N)", lambda o: f"{o['mean_force_n']:.1f}"),
-    ]  # fmt: skip
+    ]
     for label, fmt in summary:
         lines.append(f"| {label} | " + " | ".join(fmt(ov[p]) for p in policies) + " |")
-    lines.append("| Paper, real robot (average) | " + " | ".join(
-        f"{paper[p]:.1f}%" if p in paper else "-" for p in policies) + " |")  # fmt: skip
+    lines.append(
+        "| Paper, real robot (average) | "
+        + " | ".join(f"{paper[p]:.1f}%" if p in paper else "-" for p in policies)
+        + " |"
+    )
     return "\n".join(lines) + "\n"
 
 
 def to_csv(results: dict[str, dict]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["policy", "object", "trials", "successes", "success_rate", "wilson_low",
-                "wilson_high", "mean_regrasps", "mean_force_n"])  # fmt: skip
+    w.writerow(
+        [
+            "policy",
+            "object",
+            "trials",
+            "successes",
+            "success_rate",
+            "wilson_low",
+            "wilson_high",
+            "mean_regrasps",
+            "mean_force_n",
+        ]
+    )
     for policy, r in results.items():
         for name, s in [*r["per_object"].items(), ("ALL", r["overall"])]:
-            w.writerow([policy, name, s["trials"], s["successes"], f"{s['success_rate']:.4f}",
-                        f"{s['wilson_low']:.4f}", f"{s['wilson_high']:.4f}",
-                        f"{s['mean_regrasps']:.3f}", f"{s['mean_force_n']:.3f}"])  # fmt: skip
+            w.writerow(
+                [
+                    policy,
+                    name,
+                    s["trials"],
+                    s["successes"],
+                    f"{s['success_rate']:.4f}",
+                    f"{s['wilson_low']:.4f}",
+                    f"{s['wilson_high']:.4f}",
+                    f"{s['mean_regrasps']:.3f}",
+                    f"{s['mean_force_n']:.3f}",
+                ]
+            )
     return buf.getvalue()

@@ -39,38 +39,49 @@ def _rate(k: int, n: int) -> dict[str, float]:
     return {"rate": k / n if n else float("nan"), "ci95": [lo, hi], "k": k, "n": n}
 
 
-def evaluate_transfer(checkpoint: str | Path, data: list[str | Path],
-                      out: str | Path) -> dict[str, Any]:  # fmt: skip
+def evaluate_transfer(
+    checkpoint: str | Path, data: list[str | Path], out: str | Path
+) -> dict[str, Any]:
     """Score every grasp of ``data`` with ``checkpoint``'s no-action model; write
     transfer.json, transfer.md and reliability.png into ``out``; return the results."""
     ckpt = load_checkpoint(checkpoint)
     model = single_model(ckpt, "evaluate-transfer")
     if model.cfg.use_action:
-        raise ConfigError("checkpoint", f"holds a '{ckpt['variant']}' model, which needs an "
-                          "action and a pose the recorded grasps lack; train a no-action "
-                          f"variant ({', '.join(NO_ACTION_VARIANTS)})")  # fmt: skip
+        raise ConfigError(
+            "checkpoint",
+            f"holds a '{ckpt['variant']}' model, which needs an "
+            "action and a pose the recorded grasps lack; train a no-action "
+            f"variant ({', '.join(NO_ACTION_VARIANTS)})",
+        )
     ds = GraspDataset(data, label=F.LABEL_SIM)
     logits, labels = predict_logits(model, ds)
     a, b = (float(v) for v in model.platt)
     raw, calibrated = sigmoid(logits), sigmoid(a * logits + b)
     correct = (calibrated > 0.5) == (labels > 0.5)
     names = ds.object_names
-    per_object = {str(name): _rate(int(correct[names == name].sum()), int((names == name).sum()))
-                  for name in sorted(set(names.tolist()))}  # fmt: skip
+    per_object = {
+        str(name): _rate(int(correct[names == name].sum()), int((names == name).sum()))
+        for name in sorted(set(names.tolist()))
+    }
     successes = int(labels.sum())
     result = {
-        "checkpoint": ckpt["path"], "variant": ckpt["variant"], "preset": ckpt["preset"],
-        "data": [str(d) for d in data], "grasps": len(labels),
-        "objects": len(per_object), "success_rate": successes / len(labels),
+        "checkpoint": ckpt["path"],
+        "variant": ckpt["variant"],
+        "preset": ckpt["preset"],
+        "data": [str(d) for d in data],
+        "grasps": len(labels),
+        "objects": len(per_object),
+        "success_rate": successes / len(labels),
         "chance": max(successes, len(labels) - successes) / len(labels),
         "accuracy_raw": accuracy(raw, labels),
         "accuracy": _rate(int(correct.sum()), len(labels)),
         "auc": roc_auc(logits, labels),
         "ece_before": expected_calibration_error(raw, labels),
         "ece_after": expected_calibration_error(calibrated, labels),
-        "mean_predicted": float(calibrated.mean()), "platt": [a, b],
+        "mean_predicted": float(calibrated.mean()),
+        "platt": [a, b],
         "per_object": per_object,
-    }  # fmt: skip
+    }
     out = Path(out)
     fileio.write_text(out / TRANSFER_FILE, json.dumps(result, indent=2))
     fileio.write_text(out / TRANSFER_TABLE, transfer_markdown(result))

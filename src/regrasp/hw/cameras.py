@@ -44,8 +44,9 @@ class OpenCVCamera:
         try:
             import cv2
         except ImportError as exc:
-            raise SensorError("reading a camera needs OpenCV: pip install "
-                              "'regrasp[hw]' (opencv-python-headless)") from exc  # fmt: skip
+            raise SensorError(
+                "reading a camera needs OpenCV: pip install 'regrasp[hw]' (opencv-python-headless)"
+            ) from exc
         self._cv2, self.device, self.flush_frames = cv2, device, flush_frames
         self._cap = cv2.VideoCapture(device)
         if not self._cap.isOpened():
@@ -125,8 +126,9 @@ def open_source(settings) -> FrameSource:
     if settings.adapter is not None:
         return load_adapter(settings.adapter, settings.options, "adapter")
     if settings.device is None:
-        raise SensorError("a sensor needs a device (index or path), a recorded folder or an "
-                          "adapter")  # fmt: skip
+        raise SensorError(
+            "a sensor needs a device (index or path), a recorded folder or an adapter"
+        )
     return OpenNIDepth(int(settings.device)) if settings.openni else OpenCVCamera(settings.device)
 
 

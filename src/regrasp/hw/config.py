@@ -66,6 +66,9 @@ class ArmSettings:
     adapter: str | None = None  # package.module:Class implementing hw.robot.Arm
     options: dict = field(default_factory=dict)
     start_pose: tuple[float, float, float, float] = (0.0, 0.0, 0.30, 0.0)  # a dry run's
+    # Where the arm leaves the front camera a clear view of the table (x, y, z [m], yaw
+    # [rad]): a fresh look (the recommended recipe's unsure fallback) moves there first.
+    view_pose: tuple[float, float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -73,8 +76,9 @@ class HardwareConfig:
     checkpoint: str
     object_name: str = "object"
     episodes: int = 1
-    max_regrasps: int = 10
-    threshold: float = 0.9
+    recipe: str = "paper"  # the learned policy's (policy.config.RECIPES)
+    max_regrasps: int | None = None  # None: the recipe's
+    threshold: float | None = None  # None: the recipe's
     seed: int = 0
     gripper: GripperSettings = field(default_factory=GripperSettings)
     gelsight_left: GelSightSettings = field(default_factory=GelSightSettings)
@@ -141,17 +145,22 @@ def load_hardware_config(path: str | Path) -> HardwareConfig:
     if not isinstance(data, dict) or "checkpoint" not in data:
         raise RegraspError(f"{path}: needs at least `checkpoint:` (the learned model)")
     cfg = _build(HardwareConfig, data, str(path))
-    if cfg.episodes < 1 or cfg.max_regrasps < 0:
-        raise RegraspError(f"{path}: episodes must be at least 1 and max_regrasps at least 0")
+    if cfg.episodes < 1:
+        raise RegraspError(f"{path}: episodes must be at least 1")
     here = path.parent
 
     def rebased(src: SourceSettings) -> SourceSettings:
         rec = None if src.recorded is None else str(here / src.recorded)
         return dataclasses.replace(src, recorded=rec)
 
-    cam = dataclasses.replace(cfg.camera, color=rebased(cfg.camera.color),
-                              depth=rebased(cfg.camera.depth))  # fmt: skip
-    gels = {side: dataclasses.replace(g, source=rebased(g.source))
-            for side, g in (("gelsight_left", cfg.gelsight_left),
-                            ("gelsight_right", cfg.gelsight_right))}  # fmt: skip
+    cam = dataclasses.replace(
+        cfg.camera, color=rebased(cfg.camera.color), depth=rebased(cfg.camera.depth)
+    )
+    gels = {
+        side: dataclasses.replace(g, source=rebased(g.source))
+        for side, g in (
+            ("gelsight_left", cfg.gelsight_left),
+            ("gelsight_right", cfg.gelsight_right),
+        )
+    }
     return dataclasses.replace(cfg, checkpoint=str(here / cfg.checkpoint), camera=cam, **gels)

@@ -50,8 +50,10 @@ class DryRunArm:
 
     def move_to(self, pose: np.ndarray, speed_m_s: float) -> None:
         x, y, z, yaw = (float(v) for v in pose)
-        self.log(f"arm move_to x {x * 100:+.1f} cm y {y * 100:+.1f} cm z {z * 100:.1f} cm "
-                 f"yaw {np.degrees(yaw):+.1f} deg at {speed_m_s:.2f} m/s")  # fmt: skip
+        self.log(
+            f"arm move_to x {x * 100:+.1f} cm y {y * 100:+.1f} cm z {z * 100:.1f} cm "
+            f"yaw {np.degrees(yaw):+.1f} deg at {speed_m_s:.2f} m/s"
+        )
         self._pose = np.asarray(pose, dtype=float).copy()
 
 
@@ -73,6 +75,7 @@ class Robot:
     touch: Callable[[np.ndarray, np.ndarray], bool] | None = None
     sleep: Callable[[float], None] = time.sleep
     log: Callable[[str], None] = print
+    view_pose: np.ndarray | None = None  # a clear view for the camera (a fresh look)
     force_command_n: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
@@ -87,8 +90,9 @@ class Robot:
         for axis, (lo, hi) in zip("xyz", (ws.x_range_m, ws.y_range_m, ws.z_range_m), strict=True):
             v = float(pose["xyz".index(axis)])
             if not lo - 1e-6 <= v <= hi + 1e-6:
-                raise CommandError(f"target {axis} = {v:.3f} m outside the workspace "
-                                   f"[{lo}, {hi}] m")  # fmt: skip
+                raise CommandError(
+                    f"target {axis} = {v:.3f} m outside the workspace [{lo}, {hi}] m"
+                )
 
     def move_to(self, pose) -> None:
         pose = np.asarray(pose, dtype=float)
@@ -110,8 +114,10 @@ class Robot:
             reader.capture_background()
         sent = float(np.clip(force_n, *FORCE_N))
         if sent != force_n:
-            self.log(f"force {force_n:.1f} N is outside the WSG-50's {FORCE_N[0]:g}-"
-                     f"{FORCE_N[1]:g} N; sending {sent:.1f} N")  # fmt: skip
+            self.log(
+                f"force {force_n:.1f} N is outside the WSG-50's {FORCE_N[0]:g}-"
+                f"{FORCE_N[1]:g} N; sending {sent:.1f} N"
+            )
         self.gripper.grasp(sent, self.part_width_mm)
         self.force_command_n = float(force_n)
 
@@ -144,6 +150,13 @@ class Robot:
         return obs
 
     def scene_point_cloud(self) -> np.ndarray:
+        """The camera's points, with the arm first moved up and out of the view to
+        ``view_pose`` (when given and the arm is elsewhere: a fresh look mid-episode)."""
+        if self.view_pose is not None and not np.allclose(self.arm.pose(), self.view_pose):
+            up = self.arm.pose()
+            up[2] = max(float(up[2]), self.config.gripper.home_z_m)
+            self.move_to(up)
+            self.move_to(self.view_pose)
         return self.camera.points()
 
     def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:

@@ -31,23 +31,64 @@ DEFAULT_PORT = 1000  # the WSG-50's factory TCP port
 PREAMBLE_CRC = 0x50F5  # the CRC over the preamble alone (a constant in the vendor's msg.c)
 E_SUCCESS, E_CMD_PENDING = 0, 26
 STATUS_NAMES = (
-    "E_SUCCESS", "E_NOT_AVAILABLE", "E_NO_SENSOR", "E_NOT_INITIALIZED", "E_ALREADY_RUNNING",
-    "E_FEATURE_NOT_SUPPORTED", "E_INCONSISTENT_DATA", "E_TIMEOUT", "E_READ_ERROR",
-    "E_WRITE_ERROR", "E_INSUFFICIENT_RESOURCES", "E_CHECKSUM_ERROR", "E_NO_PARAM_EXPECTED",
-    "E_NOT_ENOUGH_PARAMS", "E_CMD_UNKNOWN", "E_CMD_FORMAT_ERROR", "E_ACCESS_DENIED",
-    "E_ALREADY_OPEN", "E_CMD_FAILED", "E_CMD_ABORTED", "E_INVALID_HANDLE", "E_NOT_FOUND",
-    "E_NOT_OPEN", "E_IO_ERROR", "E_INVALID_PARAMETER", "E_INDEX_OUT_OF_BOUNDS",
-    "E_CMD_PENDING", "E_OVERRUN", "E_RANGE_ERROR", "E_AXIS_BLOCKED", "E_FILE_EXISTS",
-)  # fmt: skip
+    "E_SUCCESS",
+    "E_NOT_AVAILABLE",
+    "E_NO_SENSOR",
+    "E_NOT_INITIALIZED",
+    "E_ALREADY_RUNNING",
+    "E_FEATURE_NOT_SUPPORTED",
+    "E_INCONSISTENT_DATA",
+    "E_TIMEOUT",
+    "E_READ_ERROR",
+    "E_WRITE_ERROR",
+    "E_INSUFFICIENT_RESOURCES",
+    "E_CHECKSUM_ERROR",
+    "E_NO_PARAM_EXPECTED",
+    "E_NOT_ENOUGH_PARAMS",
+    "E_CMD_UNKNOWN",
+    "E_CMD_FORMAT_ERROR",
+    "E_ACCESS_DENIED",
+    "E_ALREADY_OPEN",
+    "E_CMD_FAILED",
+    "E_CMD_ABORTED",
+    "E_INVALID_HANDLE",
+    "E_NOT_FOUND",
+    "E_NOT_OPEN",
+    "E_IO_ERROR",
+    "E_INVALID_PARAMETER",
+    "E_INDEX_OUT_OF_BOUNDS",
+    "E_CMD_PENDING",
+    "E_OVERRUN",
+    "E_RANGE_ERROR",
+    "E_AXIS_BLOCKED",
+    "E_FILE_EXISTS",
+)
 # Command ids (the vendor driver's functions.cpp and cmd.c).
 DISCONNECT, HOMING, MOVE, STOP, ACK_FAULT, GRASP, RELEASE = 0x07, 0x20, 0x21, 0x22, 0x24, 0x25, 0x26
 SET_FORCE_LIMIT, GRASPING_STATE, GET_WIDTH, GET_FORCE = 0x32, 0x41, 0x43, 0x45
-COMMAND_NAMES = {DISCONNECT: "disconnect", HOMING: "homing", MOVE: "move", STOP: "stop",
-                 ACK_FAULT: "ack_fault", GRASP: "grasp", RELEASE: "release",
-                 SET_FORCE_LIMIT: "set_force_limit", GRASPING_STATE: "grasping_state",
-                 GET_WIDTH: "get_width", GET_FORCE: "get_force"}  # fmt: skip
-GRASPING_STATES = ("idle", "grasping", "no part found", "part lost", "holding", "releasing",
-                   "positioning", "error")  # fmt: skip
+COMMAND_NAMES = {
+    DISCONNECT: "disconnect",
+    HOMING: "homing",
+    MOVE: "move",
+    STOP: "stop",
+    ACK_FAULT: "ack_fault",
+    GRASP: "grasp",
+    RELEASE: "release",
+    SET_FORCE_LIMIT: "set_force_limit",
+    GRASPING_STATE: "grasping_state",
+    GET_WIDTH: "get_width",
+    GET_FORCE: "get_force",
+}
+GRASPING_STATES = (
+    "idle",
+    "grasping",
+    "no part found",
+    "part lost",
+    "holding",
+    "releasing",
+    "positioning",
+    "error",
+)
 HOLDING = "holding"
 # WSG-50-110 limits (ipa325_wsg50 WSG50Controller.cpp; ../shared/reference/README.md).
 STROKE_MM, SPEED_MM_S, FORCE_N = (0.0, 110.0), (5.0, 420.0), (5.0, 80.0)
@@ -150,8 +191,9 @@ class WSG50:
     speed_mm_s: float = 50.0
 
     @classmethod
-    def connect(cls, host: str, port: int = DEFAULT_PORT, timeout_s: float = 10.0,
-                speed_mm_s: float = 50.0) -> WSG50:  # fmt: skip
+    def connect(
+        cls, host: str, port: int = DEFAULT_PORT, timeout_s: float = 10.0, speed_mm_s: float = 50.0
+    ) -> WSG50:
         return cls(TcpTransport(host, port, timeout_s), _checked(speed_mm_s, SPEED_MM_S, "speed"))
 
     def command(self, command: int, payload: bytes = b"", pending: bool = False) -> bytes:
@@ -191,8 +233,9 @@ class WSG50:
     def set_force_limit(self, force_n: float) -> None:
         self.command(SET_FORCE_LIMIT, struct.pack("<f", _checked(force_n, FORCE_N, "force")))
 
-    def grasp(self, force_n: float, part_width_mm: float = 0.0,
-              speed_mm_s: float | None = None) -> str:  # fmt: skip
+    def grasp(
+        self, force_n: float, part_width_mm: float = 0.0, speed_mm_s: float | None = None
+    ) -> str:
         """Close on a part with ``force_n``: set the force limit, then grasp a part of
         nominal width ``part_width_mm`` (the gripper's clamping travel, set in its web
         interface, must cover the objects' widths). Returns the grasping state; a grasp that
@@ -247,8 +290,9 @@ def _checked(value: float, bounds: tuple[float, float], what: str) -> float:
     value = float(value)
     if not bounds[0] <= value <= bounds[1]:
         units = {"width": "mm", "part width": "mm", "speed": "mm/s", "force": "N"}[what]
-        raise GripperError(f"WSG-50: {what} {value:g} {units} outside [{bounds[0]:g}, "
-                           f"{bounds[1]:g}] {units}")  # fmt: skip
+        raise GripperError(
+            f"WSG-50: {what} {value:g} {units} outside [{bounds[0]:g}, {bounds[1]:g}] {units}"
+        )
     return value
 
 

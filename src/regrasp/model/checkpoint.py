@@ -52,11 +52,20 @@ def checkpoint_sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def save_checkpoint(path: Path, *, model: VisuoTactileNet, variant: str, preset: str,
-                    iteration: int, train_config: dict, dataset: str,
-                    optimizer: torch.optim.Optimizer | None = None,
-                    scheduler: Any = None, extra: dict | None = None,
-                    sim_config: dict | None = None) -> None:  # fmt: skip
+def save_checkpoint(
+    path: Path,
+    *,
+    model: VisuoTactileNet,
+    variant: str,
+    preset: str,
+    iteration: int,
+    train_config: dict,
+    dataset: str,
+    optimizer: torch.optim.Optimizer | None = None,
+    scheduler: Any = None,
+    extra: dict | None = None,
+    sim_config: dict | None = None,
+) -> None:
     """Write atomically (temporary file, then rename). ``sim_config``: the ``SimConfig.to_dict``
     of the world the training data came from."""
     payload = {
@@ -90,15 +99,20 @@ def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = Non
         if any(m[key] != first[key] for m in members):
             raise CheckpointError(f"{member_paths[0].parent}: ensemble members differ in {key}")
     payload = {
-        "checkpoint_version": CHECKPOINT_VERSION, "schema_version": SCHEMA_VERSION,
-        "variant": first["variant"], "preset": first["preset"],
+        "checkpoint_version": CHECKPOINT_VERSION,
+        "schema_version": SCHEMA_VERSION,
+        "variant": first["variant"],
+        "preset": first["preset"],
         "model_config": json.dumps(first["model_config"]),
         "train_config": json.dumps(first["train_config"]),
-        "dataset_fingerprint": first["dataset_fingerprint"], "iteration": first["iteration"],
-        "members": [m["model"] for m in members], "optimizer": {}, "scheduler": {},
+        "dataset_fingerprint": first["dataset_fingerprint"],
+        "iteration": first["iteration"],
+        "members": [m["model"] for m in members],
+        "optimizer": {},
+        "scheduler": {},
         "extra": json.dumps({**(extra or {}), "members": [str(p) for p in member_paths]}),
         "sim_config": json.dumps(first["sim_config"]),
-    }  # fmt: skip
+    }
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
@@ -112,16 +126,21 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # pickle, zip and safety errors alike
-        raise CheckpointError(f"{path}: not a readable regrasp checkpoint "
-                              f"({first_line(exc)})") from exc  # fmt: skip
+        raise CheckpointError(
+            f"{path}: not a readable regrasp checkpoint ({first_line(exc)})"
+        ) from exc
     if not isinstance(ckpt, dict) or "checkpoint_version" not in ckpt:
         raise CheckpointError(f"{path}: not a regrasp checkpoint")
     if ckpt["checkpoint_version"] != CHECKPOINT_VERSION:
-        raise CheckpointError(f"{path}: checkpoint version {ckpt['checkpoint_version']}, "
-                              f"this regrasp reads {CHECKPOINT_VERSION}")  # fmt: skip
+        raise CheckpointError(
+            f"{path}: checkpoint version {ckpt['checkpoint_version']}, "
+            f"this regrasp reads {CHECKPOINT_VERSION}"
+        )
     if ckpt["schema_version"] not in READABLE_SCHEMA_VERSIONS:
-        raise CheckpointError(f"{path}: trained on dataset schema {ckpt['schema_version']}, "
-                              f"this regrasp reads {READABLE_SCHEMA_VERSIONS}")  # fmt: skip
+        raise CheckpointError(
+            f"{path}: trained on dataset schema {ckpt['schema_version']}, "
+            f"this regrasp reads {READABLE_SCHEMA_VERSIONS}"
+        )
     if variant is not None and ckpt["variant"] != variant:
         raise CheckpointError(f"{path}: a '{ckpt['variant']}' model, not '{variant}'")
     ckpt["model_config"] = json.loads(ckpt["model_config"])
@@ -154,6 +173,8 @@ def single_model(ckpt: dict[str, Any], what: str) -> VisuoTactileNet:
     """``model_from_checkpoint`` for uses that take one network; an ensemble is refused in
     one line naming ``what`` and where its members are."""
     if "members" in ckpt:
-        raise CheckpointError(f"{ckpt['path']}: an ensemble; {what} takes one model (its "
-                              f"members: {ckpt['extra'].get('members', [])[:1]} ...)")  # fmt: skip
+        raise CheckpointError(
+            f"{ckpt['path']}: an ensemble; {what} takes one model (its "
+            f"members: {ckpt['extra'].get('members', [])[:1]} ...)"
+        )
     return model_from_checkpoint(ckpt)

@@ -52,8 +52,9 @@ class ModelConfig:
         if self.backbone not in BACKBONES:
             raise ConfigError("backbone", f"must be one of {BACKBONES}, got {self.backbone!r}")
         if not 0 < self.crop_px <= self.resize_px:
-            raise ConfigError("crop_px", f"must be within (0, resize_px = {self.resize_px}], "
-                                         f"got {self.crop_px}")  # fmt: skip
+            raise ConfigError(
+                "crop_px", f"must be within (0, resize_px = {self.resize_px}], got {self.crop_px}"
+            )
         if not (self.use_vision or self.use_tactile):
             raise ConfigError("model", "needs vision, touch or both")
 
@@ -78,7 +79,7 @@ PRESETS: dict[str, ModelConfig] = {
         action_hidden=256,
         fusion_hidden=256,
         small_cnn_width=32,
-    ),  # fmt: skip
+    ),
     # Unit tests.
     "tiny": ModelConfig(
         backbone="small_cnn",
@@ -87,7 +88,7 @@ PRESETS: dict[str, ModelConfig] = {
         action_hidden=32,
         fusion_hidden=32,
         small_cnn_width=8,
-    ),  # fmt: skip
+    ),
 }
 
 # Table 1's rows (+ the analysis variant without pose), as flags over the same code.
@@ -99,13 +100,13 @@ VARIANTS: dict[str, dict[str, bool]] = {
         "use_tactile": True,
         "use_action": True,
         "use_pose": True,
-    },  # fmt: skip
+    },
     "tactile_vision_no_action": {
         "use_vision": True,
         "use_tactile": True,
         "use_action": False,
         "use_pose": True,
-    },  # fmt: skip
+    },
     "no_pose": {"use_vision": True, "use_tactile": True, "use_action": True, "use_pose": False},
     # Not the paper's: tactile+vision with the regrasp's commanded force as an input too.
     "tactile_vision_force": {
@@ -114,7 +115,7 @@ VARIANTS: dict[str, dict[str, bool]] = {
         "use_action": True,
         "use_pose": True,
         "use_target_force": True,
-    },  # fmt: skip
+    },
     # The Feeling-of-Success models (Calandra et al. 2017): the current grasp, no action; the
     # real-data Table 1 (an imported folder has no actions: regrasp.collect.fos).
     "vision_no_action": {
@@ -122,13 +123,13 @@ VARIANTS: dict[str, dict[str, bool]] = {
         "use_tactile": False,
         "use_action": False,
         "use_pose": True,
-    },  # fmt: skip
+    },
     "tactile_no_action": {
         "use_vision": False,
         "use_tactile": True,
         "use_action": False,
         "use_pose": True,
-    },  # fmt: skip
+    },
 }
 NO_ACTION_VARIANTS = tuple(v for v, flags in VARIANTS.items() if not flags["use_action"])
 

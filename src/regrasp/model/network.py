@@ -44,8 +44,11 @@ def small_cnn(width: int) -> tuple[nn.Module, int]:
     layers, c_in = [], 3
     for i, k in enumerate((5, 3, 3, 3)):
         c_out = width * 2**i
-        layers += [nn.Conv2d(c_in, c_out, k, stride=2, padding=k // 2, bias=False),
-                   nn.BatchNorm2d(c_out), nn.ReLU(inplace=True)]  # fmt: skip
+        layers += [
+            nn.Conv2d(c_in, c_out, k, stride=2, padding=k // 2, bias=False),
+            nn.BatchNorm2d(c_out),
+            nn.ReLU(inplace=True),
+        ]
         c_in = c_out
     layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten()]
     return nn.Sequential(*layers), c_in
@@ -77,9 +80,11 @@ class VisuoTactileNet(nn.Module):
         self.fuse_state = nn.Linear(state_features, cfg.fusion_hidden)
         if cfg.use_action:
             self.action_mlp = nn.Sequential(
-                nn.Linear(cfg.action_dim, cfg.action_hidden), nn.ReLU(inplace=True),
-                nn.Linear(cfg.action_hidden, cfg.action_hidden), nn.ReLU(inplace=True),
-            )  # fmt: skip
+                nn.Linear(cfg.action_dim, cfg.action_hidden),
+                nn.ReLU(inplace=True),
+                nn.Linear(cfg.action_hidden, cfg.action_hidden),
+                nn.ReLU(inplace=True),
+            )
             self.fuse_action = nn.Linear(cfg.action_hidden, cfg.fusion_hidden, bias=False)
         self.head = nn.Linear(cfg.fusion_hidden, 1)
         self.register_buffer("rgb_mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
@@ -100,8 +105,10 @@ class VisuoTactileNet(nn.Module):
         margin = cfg.resize_px - cfg.crop_px
         if self.training and margin > 0:
             offsets = torch.randint(0, margin + 1, (x.shape[0], 2), generator=generator)
-            crops = [img[:, i : i + cfg.crop_px, j : j + cfg.crop_px]
-                     for img, (i, j) in zip(x, offsets.tolist(), strict=True)]  # fmt: skip
+            crops = [
+                img[:, i : i + cfg.crop_px, j : j + cfg.crop_px]
+                for img, (i, j) in zip(x, offsets.tolist(), strict=True)
+            ]
             return torch.stack(crops)
         m = margin // 2
         return x[:, :, m : m + cfg.crop_px, m : m + cfg.crop_px]
@@ -203,7 +210,9 @@ def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:
             except RuntimeError as exc:  # shape mismatches
                 raise RegraspError(f"{path} does not fit a {model.cfg.backbone}: {exc}") from exc
             if missing or unexpected:
-                raise RegraspError(f"{path} does not fit a {model.cfg.backbone}: missing "
-                                 f"{missing[:3]}, unexpected {unexpected[:3]}")  # fmt: skip
+                raise RegraspError(
+                    f"{path} does not fit a {model.cfg.backbone}: missing "
+                    f"{missing[:3]}, unexpected {unexpected[:3]}"
+                )
             loaded.append(name)
     return loaded

@@ -49,28 +49,62 @@ class DemoScale:
 
 SCALES: dict[str, DemoScale] = {
     # About 15 minutes on 2 CPU cores (README: measured per stage).
-    "small": DemoScale(name="small", train_trials=600, preset="cpu", iterations=1000,
-                       no_pose_iterations=600, folds=5,
-                       easy_objects=("green_tea_cup", "snack_box", "sponge", "tennis_tin"),
-                       hard_objects=("hammer", "marker", "plush_toy", "top_heavy_can"),
-                       eval_trials=5, min_force_trials=20, on_policy_trials=0),
+    "small": DemoScale(
+        name="small",
+        train_trials=600,
+        preset="cpu",
+        iterations=1000,
+        no_pose_iterations=600,
+        folds=5,
+        easy_objects=("green_tea_cup", "snack_box", "sponge", "tennis_tin"),
+        hard_objects=("hammer", "marker", "plush_toy", "top_heavy_can"),
+        eval_trials=5,
+        min_force_trials=20,
+        on_policy_trials=0,
+    ),
     # The paper's sizes: 6,450 trials, the ResNet-50 network for 9,000 iterations (a GPU),
     # all 11 + 11 test objects, 100 minimum-force grasps, ~8,500 on-policy trials (25,404
     # examples in the paper) and retraining before the hard objects.
-    "paper": DemoScale(name="paper", train_trials=6450, preset="paper", iterations=None,
-                       no_pose_iterations=None, folds=5, easy_objects=None, hard_objects=None,
-                       eval_trials=10, min_force_trials=100, on_policy_trials=8468),
+    "paper": DemoScale(
+        name="paper",
+        train_trials=6450,
+        preset="paper",
+        iterations=None,
+        no_pose_iterations=None,
+        folds=5,
+        easy_objects=None,
+        hard_objects=None,
+        eval_trials=10,
+        min_force_trials=100,
+        on_policy_trials=8468,
+    ),
     # The paper's data sizes and schedule (9,000 iterations of batch 16) with the cpu preset:
     # two CPU cores. Run to the end over two sessions (about 2.6 h; README, "The end-to-end
     # demo"); every stage resumes where it stopped.
-    "paper-cpu": DemoScale(name="paper-cpu", train_trials=6450, preset="cpu",
-                           iterations=9000, no_pose_iterations=9000, folds=5,
-                           easy_objects=None, hard_objects=None, eval_trials=10,
-                           min_force_trials=100, on_policy_trials=8468),
-}  # fmt: skip
+    "paper-cpu": DemoScale(
+        name="paper-cpu",
+        train_trials=6450,
+        preset="cpu",
+        iterations=9000,
+        no_pose_iterations=9000,
+        folds=5,
+        easy_objects=None,
+        hard_objects=None,
+        eval_trials=10,
+        min_force_trials=100,
+        on_policy_trials=8468,
+    ),
+}
 
 LEARNED = ("tactile_vision", "vision")
 POLICY = "tactile_vision"  # the model of the on-policy round, minimum force, analyses, video
+# What Table 2 compares, per object set: (model or "cylinder", recipe), the paper's first.
+EVALUATIONS = (
+    ("tactile_vision", "paper"),
+    ("tactile_vision", "recommended"),
+    ("vision", "paper"),
+    ("cylinder", "paper"),
+)
 VARIANTS = (*LEARNED, "no_pose")
 MIN_FORCE_OBJECT = ("easy", "green_tea_cup")
 RECORD_OBJECT = ("easy", "green_tea_cup")
@@ -133,12 +167,20 @@ class _Demo:
         from regrasp.collect.workers import collect
 
         def run() -> None:
-            collect(_objects("train", None), trials, folder, cfg, workers=self.s.collect_workers(),
-                    progress=self.progress, policy_factory=policy_factory)  # fmt: skip
+            collect(
+                _objects("train", None),
+                trials,
+                folder,
+                cfg,
+                workers=self.s.collect_workers(),
+                progress=self.progress,
+                policy_factory=policy_factory,
+            )
             fileio.write_text(folder / DONE_FILE, f"{trials} trials\n")
 
-        self.stages.run("collect" if policy_factory is None else "collect on-policy",
-                        folder / DONE_FILE, run)  # fmt: skip
+        self.stages.run(
+            "collect" if policy_factory is None else "collect on-policy", folder / DONE_FILE, run
+        )
 
     def train(self, datasets: list[Path], variant: str, round2: bool = False) -> None:
         from regrasp.train.config import train_config
@@ -150,28 +192,64 @@ class _Demo:
         cfg = train_config(s.preset, iterations, s.seed)
 
         def run() -> None:
-            train(datasets, folder, variant, s.preset, cfg, s.folds, 0,
-                  resume=(folder / "checkpoint.pt").exists(), progress=self.progress)  # fmt: skip
+            train(
+                datasets,
+                folder,
+                variant,
+                s.preset,
+                cfg,
+                s.folds,
+                0,
+                resume=(folder / "checkpoint.pt").exists(),
+                progress=self.progress,
+            )
 
         name = f"{'retrain' if round2 else 'train'} {variant}"
         self.stages.run(name, folder / "metrics.json", run)
 
-    def evaluate(self, set_name: str, policy: str, round2: bool = False) -> None:
-        from regrasp.evaluate.run import evaluate
+    def evaluate(
+        self, set_name: str, policy: str, recipe_name: str = "paper", round2: bool = False
+    ) -> None:
+        from regrasp.evaluate.run import evaluate, write_evaluation_config
         from regrasp.policy.build import build_policy
+        from regrasp.policy.config import RECIPES
 
         s = self.s
         names = s.easy_objects if set_name == "easy" else s.hard_objects
-        folder = self.run.evaluation(ROUND2_SET if round2 else set_name, policy)
+        label = policy if recipe_name == "paper" else f"{policy}_{recipe_name}"
+        folder = self.run.evaluation(ROUND2_SET if round2 else set_name, label)
+        config = RECIPES[recipe_name]
 
         def run() -> None:
             learned = policy != "cylinder"
             checkpoint = str(self.run.model(policy, round2)) if learned else None
-            pol = build_policy("learned" if learned else "cylinder", checkpoint)
-            evaluate(_objects(set_name, names), set_name, pol, folder, s.eval_trials, s.seed,
-                     10, progress=self.progress)  # fmt: skip
+            pol = build_policy(checkpoint, config, "learned" if learned else "cylinder")
+            evaluate(
+                _objects(set_name, names),
+                set_name,
+                pol,
+                folder,
+                s.eval_trials,
+                s.seed,
+                config.max_regrasps,
+                progress=self.progress,
+            )
+            write_evaluation_config(
+                folder,
+                {
+                    "policy": "learned" if learned else policy,
+                    "checkpoint": checkpoint,
+                    "recipe": recipe_name,
+                    "objects": set_name,
+                    "trials": s.eval_trials,
+                    "seed": s.seed,
+                    "round": 2 if round2 else 1,
+                },
+                config if learned else None,
+                policy_name=policy,
+            )
 
-        name = f"evaluate {set_name} {policy}" + (" (round 2)" if round2 else "")
+        name = f"evaluate {set_name} {label}" + (" (round 2)" if round2 else "")
         self.stages.run(name, folder / "metrics.json", run)
 
     def on_policy_round(self) -> None:
@@ -181,30 +259,55 @@ class _Demo:
         from regrasp.collect.protocol import OnPolicyConfig
         from regrasp.model.checkpoint import checkpoint_path, checkpoint_sha256
         from regrasp.policy.build import checked_learned_policy
+        from regrasp.policy.config import PolicyConfig
 
         ckpt = str(checkpoint_path(self.run.model(POLICY)))
-        cfg = OnPolicyConfig(checkpoint=ckpt, checkpoint_sha256=checkpoint_sha256(ckpt))
-        factory = partial(
-            checked_learned_policy, cfg.checkpoint, cfg.checkpoint_sha256, cfg.threshold
+        cfg = OnPolicyConfig(
+            checkpoint=ckpt,
+            checkpoint_sha256=checkpoint_sha256(ckpt),
+            policy=PolicyConfig().to_dict(),
         )
-        self.collect(self.run.on_policy_data,
-                     replace(self.collect_cfg, seed=self.s.seed + 1, on_policy=cfg),
-                     self.s.on_policy_trials, factory)  # fmt: skip
+        factory = partial(checked_learned_policy, cfg.checkpoint, cfg.checkpoint_sha256, cfg.policy)
+        self.collect(
+            self.run.on_policy_data,
+            replace(self.collect_cfg, seed=self.s.seed + 1, on_policy=cfg),
+            self.s.on_policy_trials,
+            factory,
+        )
         for variant in LEARNED:
             self.train([self.run.data, self.run.on_policy_data], variant, round2=True)
-        for policy in (*LEARNED, "cylinder"):  # the cylinder again: same seeds, same result
-            self.evaluate("hard", policy, round2=True)
+        for policy, recipe_name in EVALUATIONS:  # the cylinder again: same seeds, same result
+            self.evaluate("hard", policy, recipe_name, round2=True)
 
     def min_force(self) -> None:
         from regrasp.evaluate.min_force import min_force_experiment
+        from regrasp.evaluate.run import write_evaluation_config
         from regrasp.policy.build import build_policy
+        from regrasp.policy.config import PolicyConfig
 
         def run() -> None:
             set_name, name = MIN_FORCE_OBJECT
             ckpt = str(self.run.model(POLICY))
-            policies = {o: build_policy("learned", ckpt, o) for o in ("max_success", "min_force")}
-            min_force_experiment(_objects(set_name, None), name, policies, self.run.min_force,
-                                 self.s.min_force_trials, self.s.seed)  # fmt: skip
+            policies = {
+                o: build_policy(ckpt, PolicyConfig(objective=o))
+                for o in ("max_success", "min_force")
+            }
+            min_force_experiment(
+                _objects(set_name, None),
+                name,
+                policies,
+                self.run.min_force,
+                self.s.min_force_trials,
+                self.s.seed,
+            )
+            arguments = {
+                "objects": set_name,
+                "object": name,
+                "trials": self.s.min_force_trials,
+                "seed": self.s.seed,
+                "checkpoint": ckpt,
+            }
+            write_evaluation_config(self.run.min_force, arguments, PolicyConfig())
 
         self.stages.run("minimum force", self.run.min_force / "min_force.md", run)
 
@@ -215,21 +318,27 @@ class _Demo:
 
         def analyses() -> None:
             episodes = sorted(self.run.table2.glob(f"*/{POLICY}/episodes.jsonl"))
-            run_analyses(self.run.analyses, self.run.model(POLICY), self.run.model("no_pose"),
-                         episodes)  # fmt: skip
+            run_analyses(
+                self.run.analyses, self.run.model(POLICY), self.run.model("no_pose"), episodes
+            )
 
         def video() -> None:
             set_name, name = RECORD_OBJECT
-            policy = build_policy("learned", str(self.run.model(POLICY)))
-            record_episode(_objects(set_name, None), name, policy, self.run.episode_video,
-                           self.s.seed)  # fmt: skip
+            policy = build_policy(str(self.run.model(POLICY)))
+            record_episode(
+                _objects(set_name, None), name, policy, self.run.episode_video, self.s.seed
+            )
 
         self.stages.run("analyses", self.run.analyses / "analyses.json", analyses)
         self.stages.run("record an episode", self.run.episode_video, video)
 
 
-def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
-             progress: bool = True, log: Callable[[str], None] = print) -> Path:  # fmt: skip
+def run_demo(
+    out: str | Path = "runs/demo",
+    scale: str | DemoScale = "small",
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+) -> Path:
     """Run (or continue) the demo in ``out``; returns the report's HTML path."""
     from regrasp.data.summary import render_grid
     from regrasp.pipeline.report import write_report
@@ -241,13 +350,16 @@ def run_demo(out: str | Path = "runs/demo", scale: str | DemoScale = "small",
     demo = _Demo(Path(out), scale, progress, log)
     run = demo.run
     demo.collect(run.data, demo.collect_cfg, scale.train_trials)
-    demo.stages.run("example images", run.dataset_grid,
-                    lambda: render_grid(run.data, run.dataset_grid, 8, scale.seed))  # fmt: skip
+    demo.stages.run(
+        "example images",
+        run.dataset_grid,
+        lambda: render_grid(run.data, run.dataset_grid, 8, scale.seed),
+    )
     for variant in VARIANTS:
         demo.train([run.data], variant)
     for set_name in ("easy", "hard"):
-        for policy in (*LEARNED, "cylinder"):
-            demo.evaluate(set_name, policy)
+        for policy, recipe_name in EVALUATIONS:
+            demo.evaluate(set_name, policy, recipe_name)
     if scale.on_policy_trials:
         demo.on_policy_round()
     demo.min_force()

@@ -36,8 +36,9 @@ def markdown_to_html(md: str, title: str) -> str:
                     rows.append(cells)
                 i += 1
             head = "".join(f"<th>{_inline(c)}</th>" for c in rows[0])
-            rest = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
-                           for r in rows[1:])  # fmt: skip
+            rest = "".join(
+                "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in rows[1:]
+            )
             body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rest}</tbody></table>")
         elif line.startswith("- "):
             items = []
@@ -46,19 +47,23 @@ def markdown_to_html(md: str, title: str) -> str:
                 i += 1
             body.append(f"<ul>{''.join(items)}</ul>")
         elif m := re.match(r"!\[(.*)\]\((.*)\)", line):
-            body.append(f'<figure><img src="{html.escape(m[2])}" alt="{html.escape(m[1])}">'
-                        f"<figcaption>{html.escape(m[1])}</figcaption></figure>")  # fmt: skip
+            body.append(
+                f'<figure><img src="{html.escape(m[2])}" alt="{html.escape(m[1])}">'
+                f"<figcaption>{html.escape(m[1])}</figcaption></figure>"
+            )
             i += 1
         elif line.strip():
             body.append(f"<p>{_inline(line)}</p>")
             i += 1
         else:
             i += 1
-    style = ("body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;"
-             "padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;"
-             "font-size:13px}th,td{border:1px solid #ccc;padding:4px 8px;text-align:left}"
-             "th{background:#f2f2f2}pre{background:#f7f7f7;padding:1em;overflow-x:auto;"
-             "font-size:12px}img{max-width:100%;max-height:520px}figcaption{color:#666;"
-             "font-size:12px}table{display:block;overflow-x:auto}")  # fmt: skip
+    style = (
+        "body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;"
+        "padding:0 1em;color:#222}table{border-collapse:collapse;margin:1em 0;"
+        "font-size:13px}th,td{border:1px solid #ccc;padding:4px 8px;text-align:left}"
+        "th{background:#f2f2f2}pre{background:#f7f7f7;padding:1em;overflow-x:auto;"
+        "font-size:12px}img{max-width:100%;max-height:520px}figcaption{color:#666;"
+        "font-size:12px}table{display:block;overflow-x:auto}"
+    )
     head = f"<meta charset='utf-8'><title>{html.escape(title)}</title><style>{style}</style>"
     return f"<!doctype html><html><head>{head}</head><body>{''.join(body)}</body></html>\n"

@@ -20,13 +20,33 @@ from regrasp.pipeline.layout import ROUND2_SET, RunLayout
 
 POLICY_ORDER = (
     "tactile_vision",
-    "tactile_vision_touch_first",
+    "tactile_vision_recommended",
     "vision",
-    "vision_touch_first",
+    "vision_recommended",
     "cylinder",
     "random",
     "learned",
 )
+
+
+def _results_section(run: Path) -> list[str]:
+    """The paper against here, first: every Table 2 and minimum-force result of the run."""
+    from regrasp.errors import RegraspError
+    from regrasp.evaluate.results import results_markdown
+
+    try:
+        table = results_markdown([run])
+    except RegraspError:  # nothing evaluated yet
+        return []
+    return [
+        "## Results: the paper's and ours",
+        "",
+        "Made by `regrasp results`; the paper's "
+        "recipe is its planner (random search, lift at p > 0.9), the recommended recipe "
+        "is chosen by cross-validation on training objects (docs/model.md).",
+        "",
+        table,
+    ]
 
 
 def _set_note(set_dir: Path) -> str:
@@ -51,12 +71,16 @@ def _table2_sections(run: Path) -> list[str]:
         if results:
             base = set_dir.name.split("_round")[0]
             note = _set_note(set_dir)
-            out += [f"## Grasping the `{base}` objects (Table 2{note})", "",
-                    table2_markdown(results, base),
-                    "Per object: success rate (successes/trials). Average: the mean of the "
-                    "per-object rates, with the Wilson 95% interval of all trials pooled. "
-                    "Regrasps: closes after the first. Force: mean over successful grasps. "
-                    "Paper: the real robot's set average (Calandra et al. 2018).", ""]  # fmt: skip
+            out += [
+                f"## Grasping the `{base}` objects (Table 2{note})",
+                "",
+                table2_markdown(results, base),
+                "Per object: success rate (successes/trials). Average: the mean of the "
+                "per-object rates, with the Wilson 95% interval of all trials pooled. "
+                "Regrasps: closes after the first. Force: mean over successful grasps. "
+                "Paper: the real robot's set average (Calandra et al. 2018).",
+                "",
+            ]
     return out
 
 
@@ -75,13 +99,18 @@ def _demo_section(run: Path) -> list[str]:
     iterations = scale["iterations"] or "the preset's"
     if scale.get("no_pose_iterations") not in (None, scale["iterations"]):
         iterations = f"{iterations} (no_pose: {scale['no_pose_iterations']})"
-    sizes = (f"{scale['train_trials']} self-supervised trials on the `train` objects; "
-             f"`{scale['preset']}` model preset, "
-             f"{iterations} iterations, validated on held-out "
-             f"objects (fold 0 of {scale['folds']}); {scale['eval_trials']} grasps per object "
-             f"and policy; {scale['min_force_trials']} minimum-force grasps per objective; "
-             + (f"{scale['on_policy_trials']} on-policy trials, then retraining."
-                if scale["on_policy_trials"] else "no on-policy round."))  # fmt: skip
+    sizes = (
+        f"{scale['train_trials']} self-supervised trials on the `train` objects; "
+        f"`{scale['preset']}` model preset, "
+        f"{iterations} iterations, validated on held-out "
+        f"objects (fold 0 of {scale['folds']}); {scale['eval_trials']} grasps per object "
+        f"and policy; {scale['min_force_trials']} minimum-force grasps per objective; "
+        + (
+            f"{scale['on_policy_trials']} on-policy trials, then retraining."
+            if scale["on_policy_trials"]
+            else "no on-policy round."
+        )
+    )
     return [f"Demo at scale **{scale['name']}**: {sizes}", "", *rows, ""]
 
 
@@ -92,9 +121,13 @@ def _models_section(run: Path) -> list[str]:
         found = sorted(layout.models(round2).glob("*/metrics.json"))
         if not found:
             continue
-        out += [f"## Trained models ({title})", "",
-                "| Model | Train / calib. / val. examples | Val. accuracy | Chance | AUC | "
-                "ECE before / after Platt |", "|---|---|---|---|---|---|"]  # fmt: skip
+        out += [
+            f"## Trained models ({title})",
+            "",
+            "| Model | Train / calib. / val. examples | Val. accuracy | Chance | AUC | "
+            "ECE before / after Platt |",
+            "|---|---|---|---|---|---|",
+        ]
         for path in found:
             m = json.loads(path.read_text())
             out.append(
@@ -103,10 +136,15 @@ def _models_section(run: Path) -> list[str]:
                 f"{m['val_auc']:.3f} | {m['ece_before']:.3f} / {m['ece_after']:.3f} |"
             )
         fold = json.loads(found[0].read_text()).get("fold")
-        where = ("objects held out of training" if fold is not None
-                 else "trials held out of training")  # fmt: skip
-        out += ["", f"Validation on {where}; Platt scaling fitted on a separate 10% of the "
-                "training trials.", ""]  # fmt: skip
+        where = (
+            "objects held out of training" if fold is not None else "trials held out of training"
+        )
+        out += [
+            "",
+            f"Validation on {where}; Platt scaling fitted on a separate 10% of the "
+            "training trials.",
+            "",
+        ]
         rel = layout.model("tactile_vision", round2) / "reliability.png"
         if rel.is_file():
             out += [f"![reliability of tactile_vision, {title}]({rel.relative_to(run)})", ""]
@@ -191,6 +229,7 @@ def build_markdown(run: Path) -> str:
     run = Path(run)
     layout = RunLayout(run)
     parts = [f"# regrasp report: `{run}`", ""]
+    parts += _results_section(run)
     parts += _demo_section(run)
     parts += _comparison(run)
     data = layout.data
@@ -200,8 +239,11 @@ def build_markdown(run: Path) -> str:
         summary = format_summary(summarize(data)).splitlines()[:3]  # not the per-object list
         parts += ["## Dataset", "", "```", *summary, "```", ""]
         if layout.dataset_grid.is_file():
-            parts += [f"![examples: front camera, both GelSight differences]"
-                      f"({layout.dataset_grid.relative_to(run)})", ""]  # fmt: skip
+            parts += [
+                f"![examples: front camera, both GelSight differences]"
+                f"({layout.dataset_grid.relative_to(run)})",
+                "",
+            ]
     parts += _models_section(run)
     table1 = layout.crossval / "table1.md"
     if table1.is_file():
@@ -214,10 +256,14 @@ def build_markdown(run: Path) -> str:
     parts += _min_force_section(run)
     parts += _analyses_section(run)
     if layout.episode_video.is_file():
-        parts += ["## A recorded episode", "",
-                  "![tactile_vision policy grasping green_tea_cup: front camera and both "
-                  f"GelSights (change from contact-free, x3)]"
-                  f"({layout.episode_video.relative_to(run)})", ""]  # fmt: skip
+        parts += [
+            "## A recorded episode",
+            "",
+            "![tactile_vision policy grasping green_tea_cup: front camera and both "
+            f"GelSights (change from contact-free, x3)]"
+            f"({layout.episode_video.relative_to(run)})",
+            "",
+        ]
     if len(parts) == 2:
         raise FileNotFoundError(f"{run}: nothing to report (no data/, crossval/ or table2/)")
     return "\n".join(parts)

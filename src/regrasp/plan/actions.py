@@ -30,15 +30,21 @@ def paper_ranges() -> ActionRanges:
     return ActionRanges.from_config()
 
 
-def sample_candidates(rng: np.random.Generator, n_random: int = 4900, n_force_sweep: int = 100,
-                      ranges: ActionRanges | None = None,
-                      bounds: Bounds | None = None) -> np.ndarray:  # fmt: skip
+def sample_candidates(
+    rng: np.random.Generator,
+    n_random: int = 4900,
+    n_force_sweep: int = 100,
+    ranges: ActionRanges | None = None,
+    bounds: Bounds | None = None,
+) -> np.ndarray:
     """The paper's candidate set: ``n_random`` actions uniform in the ranges (in ``bounds``,
     (low, high) 5-vectors inside them, where given), plus ``n_force_sweep`` with zero motion
     sweeping the force range. (N, 5)."""
     if n_random < 0 or n_force_sweep < 0 or n_random + n_force_sweep == 0:
-        raise ConfigError("candidates", f"must be at least one, got n_random={n_random}, "
-                                        f"n_force_sweep={n_force_sweep}")  # fmt: skip
+        raise ConfigError(
+            "candidates",
+            f"must be at least one, got n_random={n_random}, n_force_sweep={n_force_sweep}",
+        )
     ranges = ranges or paper_ranges()
     low, high = (ranges.low, ranges.high) if bounds is None else bounds
     random = rng.uniform(low, high, size=(n_random, 5))

@@ -47,23 +47,26 @@ def synthetic_state(seed: int = 0) -> dict:
     return s
 
 
-def plan_bench(preset: str, candidates: int, repeats: int = 3,
-               naive_limit: int | None = None) -> dict:  # fmt: skip
+def plan_bench(
+    preset: str, candidates: int, repeats: int = 3, naive_limit: int | None = None
+) -> dict:
     """Measured on a randomly initialised tactile_vision model (speed does not depend on the
     weights). The naive scorer runs on at most ``naive_limit`` candidates and is scaled up."""
     torch.manual_seed(0)
     model = VisuoTactileNet(model_config(preset, "tactile_vision")).eval()
     state = synthetic_state()
-    cands = sample_candidates(np.random.default_rng(0), candidates - min(100, candidates // 50),
-                              min(100, candidates // 50))  # fmt: skip
+    cands = sample_candidates(
+        np.random.default_rng(0),
+        candidates - min(100, candidates // 50),
+        min(100, candidates // 50),
+    )
     vectors = action_vectors(cands, np.array([0.0, 0.0, 0.05, 0.0]), 10.0)
     scorers = {p: FastScorer(model, precision=p) for p in ("fp32", "bf16")}
     fast_s, scoring_s = {}, {}
     for p, scorer in scorers.items():
         fast_s[p] = _median_s(lambda sc=scorer: sc.probabilities(state, vectors), repeats)
         encoded = scorer.encode(state)
-        scoring_s[p] = _median_s(lambda sc=scorer, e=encoded: sc.probabilities(e, vectors),
-                                 repeats)  # fmt: skip
+        scoring_s[p] = _median_s(lambda sc=scorer, e=encoded: sc.probabilities(e, vectors), repeats)
     fp32 = scorers["fp32"]
     flops = _flops(lambda: fp32.probabilities(state, vectors))
     encoded = fp32.encode(state)

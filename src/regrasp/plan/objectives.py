@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 
 from regrasp.errors import ConfigError
-from regrasp.plan.actions import paper_ranges
+from regrasp.sim.config import LIFT_THRESHOLD
 
-OBJECTIVES = ("max_success", "min_force", "tradeoff", "pessimistic")
+OBJECTIVES = ("max_success", "min_force", "pessimistic")
 
 
 def max_success(p: np.ndarray, candidates: np.ndarray) -> int:
@@ -17,8 +17,9 @@ def max_success(p: np.ndarray, candidates: np.ndarray) -> int:
     return int(np.argmax(p))
 
 
-def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9,
-              kappa: float = 0.0) -> int:  # fmt: skip
+def min_force(
+    p: np.ndarray, candidates: np.ndarray, threshold: float = LIFT_THRESHOLD, kappa: float = 0.0
+) -> int:
     """The least force among candidates with p > threshold, the most likely when none
     qualifies (the paper's minimum-force grasp). For an ensemble's members (K, N) p is
     ``pessimistic_value(p, kappa)``: with kappa > 0 a gentle grasp must be one the members
@@ -31,14 +32,6 @@ def min_force(p: np.ndarray, candidates: np.ndarray, threshold: float = 0.9,
     forces = candidates[ok, 4]
     best = ok[forces == forces.min()]
     return int(best[np.argmax(value[best])])  # among equal forces, the likelier
-
-
-def tradeoff(p: np.ndarray, candidates: np.ndarray, weight: float = 0.2,
-             max_force_n: float | None = None) -> int:  # fmt: skip
-    """Maximise p - weight * force / max_force (default: the gripper's): trade success for
-    gentleness."""
-    max_force_n = max_force_n or paper_ranges().force_range_n[1]
-    return int(np.argmax(p - weight * candidates[:, 4] / max_force_n))
 
 
 def pessimistic_value(members: np.ndarray, kappa: float = 1.0) -> np.ndarray:
@@ -63,6 +56,4 @@ def choose(objective: str, p: np.ndarray, candidates: np.ndarray, **kwargs) -> i
     p = np.atleast_2d(p).mean(axis=0)
     if objective == "max_success":
         return max_success(p, candidates)
-    if objective == "tradeoff":
-        return tradeoff(p, candidates, **kwargs)
     raise ConfigError("objective", f"must be one of {OBJECTIVES}, got {objective!r}")

@@ -38,8 +38,9 @@ class FastScorer:
     channels-last copy of each network computes the logits; Platt scaling and the returned
     probabilities stay float32) or ``auto`` (bf16 where the CPU has native bfloat16)."""
 
-    def __init__(self, model: VisuoTactileNet | Ensemble, chunk: int = 8192,
-                 precision: str = "fp32"):  # fmt: skip
+    def __init__(
+        self, model: VisuoTactileNet | Ensemble, chunk: int = 8192, precision: str = "fp32"
+    ):
         self.model = model.eval()
         self.members = members_of(model)
         self.ensemble = isinstance(model, Ensemble)
@@ -47,8 +48,10 @@ class FastScorer:
         self.precision = resolve_precision(precision)
         self.compute = self.members
         if self.precision == "bf16":
-            self.compute = [copy.deepcopy(m).to(torch.bfloat16).to(
-                memory_format=torch.channels_last).eval() for m in self.members]  # fmt: skip
+            self.compute = [
+                copy.deepcopy(m).to(torch.bfloat16).to(memory_format=torch.channels_last).eval()
+                for m in self.members
+            ]
 
     @torch.no_grad()
     def encode(self, state: dict) -> torch.Tensor:
@@ -67,8 +70,14 @@ class FastScorer:
         out = []
         for member, compute, s_k in zip(self.members, self.compute, states, strict=True):
             a, b = member.platt.float()
-            out.append(torch.cat([torch.sigmoid(a * compute.score(s_k, v[i : i + self.chunk]) + b)
-                                  for i in range(0, len(v), self.chunk)]))  # fmt: skip
+            out.append(
+                torch.cat(
+                    [
+                        torch.sigmoid(a * compute.score(s_k, v[i : i + self.chunk]) + b)
+                        for i in range(0, len(v), self.chunk)
+                    ]
+                )
+            )
         return torch.stack(out).cpu().numpy()
 
     def probabilities(self, state: dict | torch.Tensor, vectors: np.ndarray) -> np.ndarray:
@@ -77,8 +86,9 @@ class FastScorer:
 
 
 @torch.no_grad()
-def naive_probabilities(model: VisuoTactileNet, state: dict, vectors: np.ndarray,
-                        batch: int = 64) -> np.ndarray:  # fmt: skip
+def naive_probabilities(
+    model: VisuoTactileNet, state: dict, vectors: np.ndarray, batch: int = 64
+) -> np.ndarray:
     """The whole network per candidate (images repeated): the slow reference."""
     model.eval()
     one = _one(state)

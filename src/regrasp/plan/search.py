@@ -15,6 +15,7 @@ import numpy as np
 from regrasp.errors import ConfigError
 from regrasp.plan.actions import ActionRanges, Bounds, paper_ranges, sample_candidates
 from regrasp.plan.objectives import OBJECTIVES, choose, pessimistic_value
+from regrasp.sim.config import LIFT_THRESHOLD
 
 ScoreFn = Callable[[np.ndarray], np.ndarray]
 
@@ -40,19 +41,26 @@ class RandomSearch:
     n_force_sweep: int = 100
     ranges: ActionRanges = field(default_factory=paper_ranges)
     objective: str = "max_success"
-    threshold: float = 0.9  # for min_force
+    threshold: float = LIFT_THRESHOLD  # for min_force
     # for pessimistic and min_force: mean - kappa * std of an ensemble's members (one model:
     # no spread, no effect)
     kappa: float = 1.0
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator, current: np.ndarray | None = None,
-             bounds: Bounds | None = None) -> Decision:  # fmt: skip
+    def plan(
+        self,
+        score: ScoreFn,
+        rng: np.random.Generator,
+        current: np.ndarray | None = None,
+        bounds: Bounds | None = None,
+    ) -> Decision:
         """The objective's choice among fresh candidates (``current``: unused, the whole
         range is sampled as in the paper; ``bounds``: (low, high) inside it, where given)."""
         cands = sample_candidates(rng, self.n_random, self.n_force_sweep, self.ranges, bounds)
         p = score(cands)
-        kwargs = {"min_force": {"threshold": self.threshold, "kappa": self.kappa},
-                  "pessimistic": {"kappa": self.kappa}}.get(self.objective, {})  # fmt: skip
+        kwargs = {
+            "min_force": {"threshold": self.threshold, "kappa": self.kappa},
+            "pessimistic": {"kappa": self.kappa},
+        }.get(self.objective, {})
         return _decision(p, cands, choose(self.objective, p, cands, **kwargs), len(cands))
 
 
@@ -76,13 +84,21 @@ class CEMSearch:
 
     def __post_init__(self) -> None:
         if self.objective not in ("max_success", "pessimistic"):
-            raise ConfigError("objective", f"of the CEM search must be max_success or "
-                              f"pessimistic (of {OBJECTIVES}), got {self.objective!r}")  # fmt: skip
+            raise ConfigError(
+                "objective",
+                f"of the CEM search must be max_success or "
+                f"pessimistic (of {OBJECTIVES}), got {self.objective!r}",
+            )
         if not 0.0 <= self.trust_region <= 1.0:
             raise ConfigError("trust_region", f"must be within [0, 1], got {self.trust_region}")
 
-    def plan(self, score: ScoreFn, rng: np.random.Generator, current: np.ndarray | None = None,
-             bounds: Bounds | None = None) -> Decision:  # fmt: skip
+    def plan(
+        self,
+        score: ScoreFn,
+        rng: np.random.Generator,
+        current: np.ndarray | None = None,
+        bounds: Bounds | None = None,
+    ) -> Decision:
         """``current``: the no-change action (zero motion, the current force) the trust
         region starts from (the range's centre when not given); ``bounds``: (low, high)
         inside the ranges to search in, where given."""

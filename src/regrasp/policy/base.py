@@ -1,4 +1,5 @@
-"""The policy interface: where to start (fingers open), then one action per observation."""
+"""The policy interface: reset for a new episode, where to start (fingers open), then one action
+per observation."""
 
 from __future__ import annotations
 
@@ -6,15 +7,6 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-
-# When a learned policy lifts (``policy.learned.LearnedPolicy.lift_rule``): the paper's
-# calibrated-probability threshold, or also when no regrasp is predicted to beat keeping a
-# closed grasp.
-LIFT_RULES = ("threshold", "keep_unless_better")
-# What a learned policy does when it has closed its regrasp limit's worth of times without
-# being sure (``policy.learned.LearnedPolicy.unsure_fallback``): lift the grasp it has (the
-# paper's), or look again and grasp as the cylinder baseline does.
-UNSURE_FALLBACKS = ("lift", "cylinder")
 
 
 @dataclass(frozen=True)
@@ -36,8 +28,13 @@ class Action:
 class Policy(Protocol):
     name: str
 
-    def start(self, scene_points: np.ndarray, camera_pos: np.ndarray,
-              rng: np.random.Generator) -> np.ndarray:  # fmt: skip
+    def reset(self) -> None:
+        """A new episode begins (the runners call it before ``start``)."""
+        ...
+
+    def start(
+        self, scene_points: np.ndarray, camera_pos: np.ndarray, rng: np.random.Generator
+    ) -> np.ndarray:
         """The first pose (x, y, z, yaw) of the open gripper, from the front depth camera."""
         ...
 

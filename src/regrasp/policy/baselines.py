@@ -11,7 +11,7 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.plan.actions import ActionRanges
 from regrasp.policy.base import Action
-from regrasp.sim.config import SimConfig
+from regrasp.sim.config import CYLINDER_FORCE_N, LIFT_THRESHOLD, SimConfig
 from regrasp.sim.cylinder import fitted_cylinder
 from regrasp.sim.episode import NO_CYLINDER_POSE, first_grasp_pose, grasp_height_range_m
 
@@ -20,9 +20,12 @@ from regrasp.sim.episode import NO_CYLINDER_POSE, first_grasp_pose, grasp_height
 class CylinderPolicy:
     """Grasp the fitted cylinder's centroid with a constant 10 N and lift (paper)."""
 
-    force_n: float = 10.0
+    force_n: float = CYLINDER_FORCE_N
     name: str = "cylinder"
     sim: SimConfig = field(default_factory=SimConfig)
+
+    def reset(self) -> None:
+        """Nothing to forget: each episode is one fit and one grasp."""
 
     def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         cyl = fitted_cylinder(scene_points, camera_pos, rng)
@@ -41,7 +44,7 @@ class RandomRegraspPolicy:
     tactile_vision_no_action model) says the current grasp holds; lifts at ``max_attempts``."""
 
     stable: object = None  # callable(observation) -> probability of the current grasp holding
-    threshold: float = 0.9
+    threshold: float = LIFT_THRESHOLD
     max_attempts: int = 50
     sim: SimConfig = field(default_factory=SimConfig)
     name: str = "random"
@@ -51,8 +54,10 @@ class RandomRegraspPolicy:
     def ranges(self) -> ActionRanges:
         return self.sim.action_ranges()
 
-    def start(self, scene_points, camera_pos, rng) -> np.ndarray:
+    def reset(self) -> None:
         self._attempts = 0
+
+    def start(self, scene_points, camera_pos, rng) -> np.ndarray:
         return first_grasp_pose(fitted_cylinder(scene_points, camera_pos, rng), rng, self.sim)
 
     def act(self, observation, rng) -> Action:

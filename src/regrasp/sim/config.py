@@ -16,6 +16,14 @@ TAXIM_FOV_W_MM = 640 * 0.0295
 TAXIM_FOV_H_MM = 480 * 0.0295
 CALIBRATIONS = ("gelsight", "gelsight_mini")
 
+# The grasp protocol's numbers, one home each (the paper, section IV): the policies, the
+# planner, the collection, the evaluation, the hardware config and the CLI read them here.
+LIFT_THRESHOLD = 0.9  # lift when the calibrated predicted success is above this (paper)
+MAX_REGRASPS = 10  # regrasps after the first close, then the grasp is lifted as it is
+CYLINDER_FORCE_N = 10.0  # the cylinder baseline's constant grasp force (paper)
+LIFT_HEIGHT_M = 0.10  # lift this far, then hold
+HOLD_S = 4.0  # paper: lift and wait in the air for 4 s
+
 
 @dataclass(frozen=True)
 class GripperConfig:
@@ -41,13 +49,13 @@ class GripperConfig:
     # pick from above: across at this height with the yaw set, then straight down. Above the
     # tallest built-in object (22 cm) with the pads (9 mm below the centre) clear of it.
     home_z_m: float = 0.30
-    lift_height_m: float = 0.10
+    lift_height_m: float = LIFT_HEIGHT_M
     # The lift runs as the Sawyer's Cartesian planner moves by default (Intera SDK motion
     # waypoint options: 0.6 m/s, 0.6 m/s^2 linear): a trapezoidal velocity profile, so the
     # grasp also carries the lift's acceleration (about 6% of g), with a step in it.
     lift_speed_m_s: float = 0.6
     lift_accel_m_s2: float = 0.6
-    hold_s: float = 4.0  # paper: lift and wait in the air for 4 s
+    hold_s: float = HOLD_S
 
     def drive_inertia_kg(self) -> float:
         """The finger drive's inertia as the finger feels it (kg, MuJoCo armature): the mass
@@ -208,8 +216,11 @@ class SimConfig:
         if not 0 < g.min_force_n < g.max_force_n:
             raise ConfigError("gripper force range", "must satisfy 0 < min_force_n < max_force_n")
         if not 0 < g.close_speed_m_s <= g.max_speed_m_s or not 0 < g.open_speed_m_s:
-            raise ConfigError("gripper speeds", f"must be positive, closing at most the "
-                              f"gripper's top speed {g.max_speed_m_s:g} m/s")  # fmt: skip
+            raise ConfigError(
+                "gripper speeds",
+                f"must be positive, closing at most the "
+                f"gripper's top speed {g.max_speed_m_s:g} m/s",
+            )
         r = self.regrasp
         if not (r.max_translation_m > 0 and r.max_rotation_deg > 0 and r.placement_tries >= 1):
             raise ConfigError("regrasp", f"needs positive ranges and placement tries, got {r}")

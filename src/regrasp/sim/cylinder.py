@@ -36,8 +36,9 @@ class Cylinder:
     n_points: int
 
 
-def fit_plane_ransac(points: np.ndarray, rng: np.random.Generator, iterations: int = 100,
-                     inlier_m: float = 0.003) -> tuple[np.ndarray, float]:  # fmt: skip
+def fit_plane_ransac(
+    points: np.ndarray, rng: np.random.Generator, iterations: int = 100, inlier_m: float = 0.003
+) -> tuple[np.ndarray, float]:
     """Dominant plane n . p + d = 0 (unit n pointing up), refined on its inliers."""
     if len(points) < 3:
         raise CylinderFitError(f"need at least 3 points for a plane, got {len(points)}")
@@ -63,9 +64,14 @@ def fit_plane_ransac(points: np.ndarray, rng: np.random.Generator, iterations: i
     return n, -float(n @ centroid)
 
 
-def fit_cylinder(points: np.ndarray, rng: np.random.Generator,
-                 camera_pos_m: np.ndarray | None = None, min_height_m: float = 0.005,
-                 xy_bound_m: float = 0.3, min_points: int = 20) -> Cylinder:  # fmt: skip
+def fit_cylinder(
+    points: np.ndarray,
+    rng: np.random.Generator,
+    camera_pos_m: np.ndarray | None = None,
+    min_height_m: float = 0.005,
+    xy_bound_m: float = 0.3,
+    min_points: int = 20,
+) -> Cylinder:
     """Fit the enclosing cylinder of what stands on the table, from a world point cloud that
     includes the table (``World.scene_point_cloud()``) seen from ``camera_pos_m``."""
     points = points[np.all(np.abs(points[:, :2]) < xy_bound_m, axis=1)]
@@ -90,8 +96,9 @@ def fit_cylinder(points: np.ndarray, rng: np.random.Generator,
     )
 
 
-def _correct_for_view(xy: np.ndarray, median_xy: np.ndarray,
-                      camera_pos_m: np.ndarray) -> tuple[float, float]:  # fmt: skip
+def _correct_for_view(
+    xy: np.ndarray, median_xy: np.ndarray, camera_pos_m: np.ndarray
+) -> tuple[float, float]:
     """Centre of the visible points' footprint, corrected for seeing only the near side."""
     view = median_xy - camera_pos_m[:2]
     view /= np.linalg.norm(view)
@@ -105,8 +112,9 @@ def _correct_for_view(xy: np.ndarray, median_xy: np.ndarray,
     return float(centre[0]), float(centre[1])
 
 
-def fitted_cylinder(points: np.ndarray, camera_pos: np.ndarray,
-                    rng: np.random.Generator) -> Cylinder | None:  # fmt: skip
+def fitted_cylinder(
+    points: np.ndarray, camera_pos: np.ndarray, rng: np.random.Generator
+) -> Cylinder | None:
     """``fit_cylinder``, or None when there is nothing above the table to fit."""
     try:
         return fit_cylinder(points, rng, camera_pos)

@@ -44,8 +44,9 @@ OBJECT_MATCH_M = 0.002  # a scene pixel within this of the object-only render is
 def axial_sigma_m(z_m: np.ndarray, theta_rad: np.ndarray) -> np.ndarray:
     """Kinect v2 axial noise (m) at range ``z_m`` and incidence ``theta_rad`` (Fankhauser)."""
     theta = np.minimum(theta_rad, math.radians(89.0))
-    sigma_mm = (1.5 - 0.5 * z_m + 0.3 * z_m**2
-                + 0.1 * z_m**1.5 * theta**2 / (math.pi / 2 - theta) ** 2)  # fmt: skip
+    sigma_mm = (
+        1.5 - 0.5 * z_m + 0.3 * z_m**2 + 0.1 * z_m**1.5 * theta**2 / (math.pi / 2 - theta) ** 2
+    )
     return sigma_mm / 1000.0
 
 
@@ -79,8 +80,12 @@ def _flying_pixels(depth: np.ndarray, far_m: float, rng: np.random.Generator) ->
     out = depth.copy()
     padded = np.pad(depth, 1, mode="edge")
     h, w = depth.shape
-    neighbours = np.stack([padded[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
-                           for dy, dx in ((-1, 0), (1, 0), (0, -1), (0, 1))])  # fmt: skip
+    neighbours = np.stack(
+        [
+            padded[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+            for dy, dx in ((-1, 0), (1, 0), (0, -1), (0, 1))
+        ]
+    )
     jump = neighbours - depth
     k = np.argmax(np.abs(jump), axis=0)
     other = np.take_along_axis(neighbours, k[None], axis=0)[0]
@@ -90,10 +95,17 @@ def _flying_pixels(depth: np.ndarray, far_m: float, rng: np.random.Generator) ->
     return out
 
 
-def kinect_depth(clean_m: np.ndarray, object_only_m: np.ndarray, material: str,
-                 intr: Intrinsics, cam_pos: np.ndarray, cam_mat: np.ndarray,
-                 far_m: float, table_half_size_m: float,
-                 rng: np.random.Generator) -> np.ndarray:  # fmt: skip
+def kinect_depth(
+    clean_m: np.ndarray,
+    object_only_m: np.ndarray,
+    material: str,
+    intr: Intrinsics,
+    cam_pos: np.ndarray,
+    cam_mat: np.ndarray,
+    far_m: float,
+    table_half_size_m: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """The depth (m, float32) a Kinect v2 would report for the exact render ``clean_m``;
     ``object_only_m`` is the render of the object alone, which says which pixels are the
     object's (their ``material`` applies; everything else is matte). No return: ``far_m``."""

@@ -20,7 +20,7 @@ from gymnasium import spaces
 
 from regrasp import fields as F
 from regrasp.errors import CommandError
-from regrasp.sim.config import SimConfig
+from regrasp.sim.config import MAX_REGRASPS, SimConfig
 from regrasp.sim.episode import (
     approach,
     approach_first_grasp,
@@ -45,7 +45,7 @@ class RegraspEnv(gym.Env):
         self,
         objects: str | ObjectSet = "train",
         config: SimConfig | None = None,
-        max_regrasps: int = 10,
+        max_regrasps: int = MAX_REGRASPS,
         render_mode: str | None = None,
     ):
         if render_mode not in (None, "rgb_array"):

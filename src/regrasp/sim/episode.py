@@ -70,17 +70,19 @@ def clip_to_workspace(pose, cfg: SimConfig) -> np.ndarray:
     return out
 
 
-def first_grasp_pose(cyl: Cylinder | None, rng: np.random.Generator,
-                     cfg: SimConfig) -> np.ndarray:  # fmt: skip
+def first_grasp_pose(cyl: Cylinder | None, rng: np.random.Generator, cfg: SimConfig) -> np.ndarray:
     """The data collection's first grasp (x, y, z [m], yaw [rad]) around the fitted cylinder:
     centre + U(-p, p) in x and y, a height in ``grasp_height_range_m``, a random yaw; inside
     the workspace. The paper started its learned policies the same way."""
-    cx, cy, h = NO_CYLINDER_POSE if cyl is None else (cyl.centre_x_m, cyl.centre_y_m,
-                                                      cyl.height_m)  # fmt: skip
+    cx, cy, h = NO_CYLINDER_POSE if cyl is None else (cyl.centre_x_m, cyl.centre_y_m, cyl.height_m)
     lo, hi = grasp_height_range_m(h, cfg)
     p = cfg.regrasp.first_xy_perturbation_m
-    pose = [cx + rng.uniform(-p, p), cy + rng.uniform(-p, p), rng.uniform(lo, hi),
-            rng.uniform(-math.pi / 2, math.pi / 2)]  # fmt: skip
+    pose = [
+        cx + rng.uniform(-p, p),
+        cy + rng.uniform(-p, p),
+        rng.uniform(lo, hi),
+        rng.uniform(-math.pi / 2, math.pi / 2),
+    ]
     return clip_to_workspace(pose, cfg)
 
 
@@ -111,9 +113,14 @@ def fit_cylinder_now(world: World, rng: np.random.Generator) -> Cylinder | None:
     return fitted_cylinder(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
 
 
-def regrasp(world: World, motion, force_n: float, lift: bool,
-            on_release: Callable[[], None] | None = None,
-            on_grasp: Callable[[], None] | None = None) -> Regrasp:  # fmt: skip
+def regrasp(
+    world: World,
+    motion,
+    force_n: float,
+    lift: bool,
+    on_release: Callable[[], None] | None = None,
+    on_grasp: Callable[[], None] | None = None,
+) -> Regrasp:
     """One regrasp: open, move by ``motion`` (dx, dy, dz [m], dyaw [rad]; cut so the pads stay
     in the workspace), close with ``force_n`` (cut to the gripper's range) and, with ``lift``,
     lift and hold. ``on_release()`` runs with the fingers open, before the motion, and

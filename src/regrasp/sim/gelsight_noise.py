@@ -111,8 +111,9 @@ def gel_lighting_dn(calibration: str, height_px: int, width_px: int, side: int, 
     rng = np.random.default_rng([GEL_SEED, side, gel])
     sigma = fig.lighting_sigma_px * width_px / MEASURED_AT_W_PX
     for k in range(3):
-        field = ndimage.gaussian_filter(rng.standard_normal((height_px, width_px)), sigma,
-                                        mode="wrap")  # fmt: skip
+        field = ndimage.gaussian_filter(
+            rng.standard_normal((height_px, width_px)), sigma, mode="wrap"
+        )
         out[..., k] = (field - field.mean()) / field.std() * fig.lighting_rms_dn[k]
     out.setflags(write=False)
     return out

@@ -68,8 +68,17 @@ def visual_assets_key(model: mujoco.MjModel) -> str:
     h = hashlib.sha256()
     counts = (model.nmesh, model.ntex, model.nhfield, model.nskin, model.nflex)
     h.update(repr(counts).encode())
-    for name in ("mesh_vert", "mesh_face", "mesh_normal", "mesh_texcoord", "tex_data",
-                 "tex_height", "tex_width", "hfield_data", "hfield_size"):  # fmt: skip
+    for name in (
+        "mesh_vert",
+        "mesh_face",
+        "mesh_normal",
+        "mesh_texcoord",
+        "tex_data",
+        "tex_height",
+        "tex_width",
+        "hfield_data",
+        "hfield_size",
+    ):
         h.update(np.ascontiguousarray(getattr(model, name)).tobytes())
     return h.hexdigest()
 
@@ -109,16 +118,20 @@ class OffscreenRenderer:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._pert = mujoco.MjvPerturb()
 
-    def rebind(self, model: mujoco.MjModel, tessellation: tuple[int, int] | None,
-               assets_key: str) -> bool:  # fmt: skip
+    def rebind(
+        self, model: mujoco.MjModel, tessellation: tuple[int, int] | None, assets_key: str
+    ) -> bool:
         """Serve ``model`` (whose ``visual_assets_key`` is ``assets_key``) from this context
         when it holds the same visual assets at the same offscreen size and tessellation
         (building a finely tessellated context costs about 40 ms per object placement);
         False when a new renderer is needed."""
-        same = (self._ctx is not None and tessellation == self._tessellation
-                and int(model.vis.global_.offwidth) == self._width
-                and int(model.vis.global_.offheight) == self._height
-                and assets_key == self._assets)  # fmt: skip
+        same = (
+            self._ctx is not None
+            and tessellation == self._tessellation
+            and int(model.vis.global_.offwidth) == self._width
+            and int(model.vis.global_.offheight) == self._height
+            and assets_key == self._assets
+        )
         if same:
             self.model = model
             self._scene = mujoco.MjvScene(model, maxgeom=self._max_geom)

@@ -79,9 +79,12 @@ class Sensing:
         cfg = self.config.gelsight_left if side == "left" else self.config.gelsight_right
         with self._timed("gelsight"):
             return self._tactile_renderer.depth(
-                self.data, f"gelsight_{side}", cfg.height_px, cfg.width_px,
+                self.data,
+                f"gelsight_{side}",
+                cfg.height_px,
+                cfg.width_px,
                 geom_groups(GROUP_OBJECT, 1),
-            )  # fmt: skip
+            )
 
     def tactile_image(self, side: str, grip: Grip | None = None) -> np.ndarray:
         """The GelSight image (uint8 H x W x 3) of one side, now."""
@@ -130,15 +133,30 @@ class Sensing:
                 return depth
             alone = self._renderer.depth(self.data, "front", *size, geom_groups(GROUP_OBJECT))
             pos, mat = self.front_camera_pose()
-            return kinect_depth(depth, alone, self.object.material, self.depth_intrinsics, pos,
-                                mat, DEPTH_FAR_M, TABLE_HALF_SIZE_M,
-                                self._frame_rng("front_depth"))  # fmt: skip
+            return kinect_depth(
+                depth,
+                alone,
+                self.object.material,
+                self.depth_intrinsics,
+                pos,
+                mat,
+                DEPTH_FAR_M,
+                TABLE_HALF_SIZE_M,
+                self._frame_rng("front_depth"),
+            )
 
     def _frame_rng(self, stream: str) -> np.random.Generator:
         """A generator for one sensor frame, a function of the world's state (object, where
         it was put, simulated time, gripper pose): the same state gives the same frame."""
-        key = repr((stream, self.object.name, self._object_pose, round(float(self.data.time), 6),
-                    np.round(self.data.qpos, 6).tolist()))  # fmt: skip
+        key = repr(
+            (
+                stream,
+                self.object.name,
+                self._object_pose,
+                round(float(self.data.time), 6),
+                np.round(self.data.qpos, 6).tolist(),
+            )
+        )
         return np.random.default_rng(int.from_bytes(hashlib.sha256(key.encode()).digest()[:16]))
 
     def front_camera_pose(self) -> tuple[np.ndarray, np.ndarray]:

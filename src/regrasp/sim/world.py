@@ -281,8 +281,7 @@ class World(Sensing, Replay):
         if fractions is None:
             dist = float(np.linalg.norm(target[:3] - start[:3]))
             turn = abs(float(target[3] - start[3]))
-            duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875,
-                           0.05)  # fmt: skip
+            duration = max(dist / g.move_speed_m_s * 1.875, turn / g.turn_speed_rad_s * 1.875, 0.05)
             n = int(math.ceil(duration / CONTROL_DT_S))
             fractions = min_jerk(np.arange(1, n + 1) / n)
         steps_per = max(1, int(round(CONTROL_DT_S / self.model.opt.timestep)))
@@ -369,8 +368,10 @@ class World(Sensing, Replay):
         target = self.data.ctrl[self._act_ee].copy()
         target[2] = min(target[2] + g.lift_height_m, self.config.workspace.z_range_m[1])
         lifted_by = target[2] - self.data.ctrl[self._act_ee][2]
-        self._servo_to(target, trapezoid_fractions(lifted_by, g.lift_speed_m_s,
-                                                   g.lift_accel_m_s2, CONTROL_DT_S))  # fmt: skip
+        self._servo_to(
+            target,
+            trapezoid_fractions(lifted_by, g.lift_speed_m_s, g.lift_accel_m_s2, CONTROL_DT_S),
+        )
         self._step_for(g.hold_s)
         return self.is_held(com_before + 0.5 * lifted_by)
 

@@ -18,8 +18,16 @@ class IterationBatches(torch.utils.data.Sampler):
     """Batches for iterations [start, end): epoch e is permutation default_rng([seed, e]);
     rank r of W takes batch (i * W + r) of that sequence at iteration i."""
 
-    def __init__(self, n: int, batch_size: int, seed: int, start: int, end: int,
-                 rank: int = 0, world: int = 1):  # fmt: skip
+    def __init__(
+        self,
+        n: int,
+        batch_size: int,
+        seed: int,
+        start: int,
+        end: int,
+        rank: int = 0,
+        world: int = 1,
+    ):
         self.n, self.b, self.seed = n, batch_size, seed
         self.start, self.end, self.rank, self.world = start, end, rank, world
 
@@ -83,8 +91,9 @@ def loader(ds: GraspDataset, sampler=None, batch_size: int = 64, workers: int = 
 
 
 @torch.no_grad()
-def predict_logits(model: VisuoTactileNet, ds: GraspDataset, workers: int = 0,
-                   precision: str = "fp32") -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def predict_logits(
+    model: VisuoTactileNet, ds: GraspDataset, workers: int = 0, precision: str = "fp32"
+) -> tuple[np.ndarray, np.ndarray]:
     """Logits (float32; computed under bfloat16 autocast for ``precision`` ``bf16``) and
     labels of every example of ``ds``."""
     model.eval()

@@ -24,9 +24,6 @@ class TrainConfig:
     # instead of DataLoader workers every epoch.
     cache_mib: int = 0
     calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
-    # data.splits.CALIBRATE_ON: "objects" holds whole objects out for Platt scaling, so the
-    # lift threshold is calibrated on objects the model never saw.
-    calibrate_on: str = "trials"
     # An ensemble member's index (train.ensemble): it trains on a bootstrap sample of the
     # training objects and calibrates on those it never drew; -1: a single model.
     bootstrap: int = -1
@@ -51,15 +48,19 @@ TRAIN_PRESETS = {
     # Unit tests: one fixed thread, so runs compared bit for bit compute alike on any machine.
     "tiny": TrainConfig(
         lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20, threads=1
-    ),  # fmt: skip
+    ),
 }
 
 
-def train_config(preset: str, iterations: int | None = None, seed: int | None = None,
-                 workers: int | None = None,
-                 cache_mib: int | None = None,
-                 precision: str | None = None,
-                 threads: int | None = None) -> TrainConfig:  # fmt: skip
+def train_config(
+    preset: str,
+    iterations: int | None = None,
+    seed: int | None = None,
+    workers: int | None = None,
+    cache_mib: int | None = None,
+    precision: str | None = None,
+    threads: int | None = None,
+) -> TrainConfig:
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
     cfg = TRAIN_PRESETS[preset]

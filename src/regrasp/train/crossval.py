@@ -50,10 +50,15 @@ def _mean_se(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), se
 
 
-def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
-             cfg: TrainConfig, folds: int = 3,
-             variants: tuple[str, ...] | None = None,
-             progress: bool = True) -> dict[str, Any]:  # fmt: skip
+def crossval(
+    data: str | Path | list[str | Path],
+    out: str | Path,
+    preset: str,
+    cfg: TrainConfig,
+    folds: int = 3,
+    variants: tuple[str, ...] | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
     """Train variants x folds under ``out/VARIANT/foldI``; write table1.md/.csv, crossval.json.
     Runs already finished (their metrics.json exists) are read back, not retrained. Without
     ``variants``: Table 1's, or on grasps without actions (imported real ones) the no-action
@@ -64,28 +69,12 @@ def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
     paper = {} if real else PAPER_TABLE1
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs: dict[str, list[dict]] = {}
     start = time.perf_counter()
-    for variant in variants:
-        runs[variant] = []
-        for fold in range(folds):
-            run_dir = out / variant / f"fold{fold}"
-            done = run_dir / "metrics.json"
-            if done.is_file():
-                metrics = json.loads(done.read_text())
-            else:
-                metrics = train(data, run_dir, variant, preset, cfg, folds, fold,
-                                resume=(run_dir / "checkpoint.pt").exists(),
-                                progress=progress)  # fmt: skip
-            runs[variant].append(metrics)
-    rows = []
-    chance = [r["chance"] for r in runs[variants[0]]]
-    rows.append(("chance", *_mean_se([100 * c for c in chance]), float("nan"), float("nan")))
-    for variant in variants:
-        acc = _mean_se([100 * r["val_accuracy"] for r in runs[variant]])
-        auc = float(np.nanmean([r["val_auc"] for r in runs[variant]]))
-        ece = float(np.mean([r["ece_after"] for r in runs[variant]]))
-        rows.append((variant, *acc, auc, ece))
+    runs = {
+        v: [_fold_run(data, out, v, preset, cfg, folds, f, progress) for f in range(folds)]
+        for v in variants
+    }
+    rows = _table_rows(runs, variants)
     result = {
         "preset": preset,
         "folds": folds,
@@ -94,12 +83,12 @@ def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
             "iterations": cfg.iterations,
             "batch_size": cfg.batch_size,
             "lr": cfg.lr,
-        },  # fmt: skip
+        },
         "wall_s": time.perf_counter() - start,
         "rows": [
             dict(zip(("model", "accuracy_mean", "accuracy_se", "auc", "ece_after"), r, strict=True))
             for r in rows
-        ],  # fmt: skip
+        ],
         "runs": runs,
         "paper": paper,
     }
@@ -107,6 +96,37 @@ def crossval(data: str | Path | list[str | Path], out: str | Path, preset: str,
     fileio.write_text(out / "table1.md", table_markdown(rows, result))
     fileio.write_text(out / "table1.csv", table_csv(rows, paper))
     return result
+
+
+def _fold_run(
+    data,
+    out: Path,
+    variant: str,
+    preset: str,
+    cfg: TrainConfig,
+    folds: int,
+    fold: int,
+    progress: bool,
+) -> dict[str, Any]:
+    """One variant's run on one fold: its metrics, read back when it finished before."""
+    run_dir = out / variant / f"fold{fold}"
+    done = run_dir / "metrics.json"
+    if done.is_file():
+        return json.loads(done.read_text())
+    resume = (run_dir / "checkpoint.pt").exists()
+    return train(data, run_dir, variant, preset, cfg, folds, fold, resume=resume, progress=progress)
+
+
+def _table_rows(runs: dict[str, list[dict]], variants: tuple[str, ...]) -> list[tuple]:
+    """Table 1's rows: chance, then per variant (accuracy mean, standard error, AUC, ECE)."""
+    chance = [r["chance"] for r in runs[variants[0]]]
+    rows = [("chance", *_mean_se([100 * c for c in chance]), float("nan"), float("nan"))]
+    for variant in variants:
+        acc = _mean_se([100 * r["val_accuracy"] for r in runs[variant]])
+        auc = float(np.nanmean([r["val_auc"] for r in runs[variant]]))
+        ece = float(np.mean([r["ece_after"] for r in runs[variant]]))
+        rows.append((variant, *acc, auc, ece))
+    return rows
 
 
 def _paper(model: str, paper: dict) -> str:
@@ -130,16 +150,27 @@ def table_markdown(rows: list[tuple], result: dict) -> str:
     for model, mean, se, auc, ece in rows:
         auc_s = "-" if math.isnan(auc) else f"{auc:.3f}"
         ece_s = "-" if math.isnan(ece) else f"{ece:.3f}"
-        lines.append(f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {auc_s} | "
-                     f"{ece_s} | {_paper(model, result['paper'])} |")  # fmt: skip
+        lines.append(
+            f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {auc_s} | "
+            f"{ece_s} | {_paper(model, result['paper'])} |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def table_csv(rows: list[tuple], paper: dict) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["model", "accuracy_mean_pct", "accuracy_se_pct", "auc", "ece_after",
-                "paper_accuracy_mean_pct", "paper_accuracy_se_pct"])  # fmt: skip
+    w.writerow(
+        [
+            "model",
+            "accuracy_mean_pct",
+            "accuracy_se_pct",
+            "auc",
+            "ece_after",
+            "paper_accuracy_mean_pct",
+            "paper_accuracy_se_pct",
+        ]
+    )
     for model, mean, se, auc, ece in rows:
         ref = paper.get(model, (float("nan"), float("nan")))
         w.writerow([model, f"{mean:.4f}", f"{se:.4f}", f"{auc:.4f}", f"{ece:.4f}", *ref])

@@ -37,9 +37,17 @@ from regrasp.train.metrics import (
 MEMBER_DIR = "member{}"
 
 
-def train_ensemble(data, out: str | Path, variant: str, preset: str, cfg: TrainConfig,
-                   members: int, folds: int | None = None, fold: int | None = None,
-                   progress: bool = True) -> dict[str, Any]:  # fmt: skip
+def train_ensemble(
+    data,
+    out: str | Path,
+    variant: str,
+    preset: str,
+    cfg: TrainConfig,
+    members: int,
+    folds: int | None = None,
+    fold: int | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
     """Train (or finish) ``members`` members, combine them, measure the ensemble."""
     if members < 2:
         raise ConfigError("ensemble", f"must be at least 2 members, got {members}")
@@ -51,18 +59,41 @@ def train_ensemble(data, out: str | Path, variant: str, preset: str, cfg: TrainC
         if done.is_file():
             runs.append(json.loads(done.read_text()))
             continue
-        runs.append(train(roots, run_dir, variant, preset, replace(cfg, bootstrap=i), folds,
-                          fold, resume=(run_dir / CHECKPOINT_FILE).exists(),
-                          progress=progress))  # fmt: skip
+        runs.append(
+            train(
+                roots,
+                run_dir,
+                variant,
+                preset,
+                replace(cfg, bootstrap=i),
+                folds,
+                fold,
+                resume=(run_dir / CHECKPOINT_FILE).exists(),
+                progress=progress,
+            )
+        )
     paths = [out / MEMBER_DIR.format(i) / CHECKPOINT_FILE for i in range(members)]
     save_ensemble(out / CHECKPOINT_FILE, paths, extra={"folds": folds, "fold": fold})
     metrics = ensemble_metrics(out, roots, cfg)
-    metrics.update(members=members, variant=variant, preset=preset, folds=folds, fold=fold,
-                   member_metrics=runs)  # fmt: skip
+    metrics.update(
+        members=members, variant=variant, preset=preset, folds=folds, fold=fold, member_metrics=runs
+    )
     fileio.write_text(out / "metrics.json", json.dumps(metrics, indent=2, default=float))
-    fileio.write_text(out / "config.json", json.dumps(
-        {"variant": variant, "preset": preset, "data": [str(r) for r in roots], "folds": folds,
-         "fold": fold, "ensemble": members, "train": asdict(cfg)}, indent=2))  # fmt: skip
+    fileio.write_text(
+        out / "config.json",
+        json.dumps(
+            {
+                "variant": variant,
+                "preset": preset,
+                "data": [str(r) for r in roots],
+                "folds": folds,
+                "fold": fold,
+                "ensemble": members,
+                "train": asdict(cfg),
+            },
+            indent=2,
+        ),
+    )
     return metrics
 
 
@@ -70,8 +101,9 @@ def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str
     """Validation metrics of the ensemble in ``out`` on its members' shared validation
     split, and a reliability diagram (those are objects none of them saw with folds)."""
     ensemble = load_model(load_checkpoint(out))
-    val = load_split(out / MEMBER_DIR.format(0), "val", GraspDataset(roots, cfg.kinds,
-                                                                     label=cfg.label))  # fmt: skip
+    val = load_split(
+        out / MEMBER_DIR.format(0), "val", GraspDataset(roots, cfg.kinds, label=cfg.label)
+    )
     val = maybe_cached(val, cfg.cache_mib, 0)[0]  # decoded once for all members when it fits
     probs, raw = [], []
     for member in ensemble.members:

@@ -97,8 +97,9 @@ def fit_platt(logits: np.ndarray, labels: np.ndarray, iterations: int = 100) -> 
     return float(a / scale), float(b)
 
 
-def reliability_diagram(labels: np.ndarray, before: np.ndarray, after: np.ndarray,
-                        path: Path, bins: int = 10) -> None:  # fmt: skip
+def reliability_diagram(
+    labels: np.ndarray, before: np.ndarray, after: np.ndarray, path: Path, bins: int = 10
+) -> None:
     """PNG: observed success rate against predicted probability, before and after Platt."""
     from regrasp import fileio
 
@@ -112,8 +113,13 @@ def reliability_diagram(labels: np.ndarray, before: np.ndarray, after: np.ndarra
         ys = [labels[idx == i].mean() for i in range(bins) if (idx == i).any()]
         ece = expected_calibration_error(probs, labels)
         ax.plot(xs, ys, marker="o", label=f"{name} (ECE {ece:.3f})")
-    ax.set(xlabel="predicted success probability", ylabel="observed success rate",
-           xlim=(0, 1), ylim=(0, 1), title="Reliability on held-out examples")  # fmt: skip
+    ax.set(
+        xlabel="predicted success probability",
+        ylabel="observed success rate",
+        xlim=(0, 1),
+        ylim=(0, 1),
+        title="Reliability on held-out examples",
+    )
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fileio.save_figure(fig, path)

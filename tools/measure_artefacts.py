@@ -1,5 +1,5 @@
 """How far objects move where nothing should move them: after placement, on the approach to the
-first grasp, and during a close at the centre of mass (the world issue's artefacts).
+first grasp, and during a close at the centre of mass (the artefacts docs/sim.md lists).
 
     .venv/bin/python tools/measure_artefacts.py [--objects easy hard] [--starts 5] [--json]
 

@@ -1,4 +1,4 @@
-"""Platt scaling never inverts the model: the issue's reproductions, and property tests on
+"""Platt scaling never inverts the model: the cases that once inverted it, and property tests on
 separable, constant and extreme-logit data.
 
 "Calibrated accuracy on the fitting data never below the raw accuracy" does not hold for

@@ -1,7 +1,7 @@
 """The physics audit: each phenomenon a scenario in the simulation, with its numbers here.
 
-These run on every built-in object where the issue says "every object" (the world issue's
-audit, docs/sim.md); the others on the tests' own objects with the physical values stated.
+These run on every built-in object where the audit (docs/sim.md) says "every object"; the
+others on the tests' own objects with the physical values stated.
 """
 
 from __future__ import annotations

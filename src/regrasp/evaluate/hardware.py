@@ -3,8 +3,8 @@
 connection with a printout of the commands it would send (the driver still encodes them) and
 the arm with a printout of its motions; the sensors then read their recorded frames.
 
-Each episode is appended to ``out/episodes.jsonl`` as it ends, so an interrupted session
-keeps what it did and a session run again into the folder adds to it; ``out/summary.json``
+Each episode is appended to ``out/episodes.jsonl`` as it ends, so an interrupted run
+keeps what it did and a run again into the folder adds to it; ``out/summary.json``
 has the success rate of all its episodes (real ones, or dry ones for a dry run) with its
 Wilson interval.
 """

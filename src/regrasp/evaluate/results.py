@@ -35,7 +35,7 @@ def _made_by(config: dict[str, Any], notes: list[str]) -> str:
     if not p:
         note = "made without provenance (config.json from before it was recorded)"
     else:
-        note = f"`{p['command']}` at commit {p['commit']}, {p['date']}, {p['cpu']}"
+        note = f"`{p['command']}` at commit {p['commit']}, {p['date'][:10]}, {p['cpu']}"
     if note not in notes:
         notes.append(note)
     return f"[{notes.index(note) + 1}]"

@@ -48,7 +48,7 @@ class DemoScale:
 
 
 SCALES: dict[str, DemoScale] = {
-    # About 15 minutes on 2 CPU cores (README: measured per stage).
+    # 7 min 16 s on 2 CPU cores (docs/evaluate.md, "The end-to-end demo": each stage).
     "small": DemoScale(
         name="small",
         train_trials=600,
@@ -79,8 +79,8 @@ SCALES: dict[str, DemoScale] = {
         on_policy_trials=8468,
     ),
     # The paper's data sizes and schedule (9,000 iterations of batch 16) with the cpu preset:
-    # two CPU cores. Run to the end over two sessions (about 2.6 h; README, "The end-to-end
-    # demo"); every stage resumes where it stopped.
+    # two CPU cores. About 2.6 h in all (docs/evaluate.md, "The end-to-end demo"); every
+    # stage resumes where it stopped.
     "paper-cpu": DemoScale(
         name="paper-cpu",
         train_trials=6450,

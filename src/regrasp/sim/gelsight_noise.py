@@ -11,7 +11,7 @@ averaging of the 480 x 640 frames), by ``measure_noise``:
   gel, per channel: one number per channel per frame (exposure and LED drift);
 - **lighting variation**: the smooth remainder of that difference (RMS, per channel, divided
   by sqrt(2)) and its correlation length (a Gaussian-filtered field whose correlation at 16 px
-  matches). Within one session this is the lighting of one gel changing between frames; a
+  matches). Within one recording this is the lighting of one gel changing between frames; a
   replaced gel (the paper replaced its gels several times) is modelled as a fixed field with
   these statistics, so ``gel`` > 0 differs from the calibrated gel 0 at least this much. How
   much real gels differ from each other is not measured: this is a lower bound.

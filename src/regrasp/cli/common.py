@@ -125,17 +125,11 @@ def policy_config_from_args(args, **fixed):
     return recipe(args.recipe, **{**overrides, **fixed})
 
 
-def write_config(args, out: Path, **extra) -> None:
-    """``out/config.json``: the command's arguments, ``extra`` (e.g. the resolved
-    ``policy_config``: a ``PolicyConfig.to_dict()``) and where it came from."""
-    import json
+def write_config(args, out: Path, policy_config=None, **extra) -> None:
+    """``out/config.json`` (``evaluate.run.write_run_config``): the command's arguments, the
+    resolved ``policy_config`` (a ``PolicyConfig``; None: no learned policy), ``extra`` and
+    where it came from."""
+    from regrasp.evaluate.run import write_run_config
 
-    from regrasp.provenance import provenance
-
-    config = {
-        k: (str(v) if isinstance(v, Path) else v)
-        for k, v in vars(args).items()
-        if k not in ("run", "kept")
-    }
-    config = {**config, **extra, "provenance": provenance()}
-    fileio.write_text(out / "config.json", json.dumps(config, indent=2))
+    arguments = {k: v for k, v in vars(args).items() if k not in ("run", "kept")}
+    write_run_config(out, arguments, policy_config, **extra)

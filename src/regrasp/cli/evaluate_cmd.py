@@ -10,6 +10,7 @@ from regrasp.cli.common import (
     add_policy_options,
     claim,
     policy_config_from_args,
+    write_config,
 )
 from regrasp.errors import ConfigError
 from regrasp.policy.build import POLICIES
@@ -73,7 +74,7 @@ def sim_config_from_file(path: str | None):
 
 
 def run(args) -> int:
-    from regrasp.evaluate.run import check_evaluate, evaluate, write_evaluation_config
+    from regrasp.evaluate.run import check_evaluate, evaluate
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)
@@ -94,11 +95,8 @@ def run(args) -> int:
     )
     # what --precision auto resolved to on this machine (None: a policy without a model)
     precision = getattr(getattr(policy, "scorer", None), "precision", None)
-    arguments = {k: v for k, v in vars(args).items() if k not in ("run", "kept")}
     learned = config if args.policy != "cylinder" else None  # the baseline has no config
-    write_evaluation_config(
-        args.out, arguments, learned, scoring_precision=precision, policy_name=policy.name
-    )
+    write_config(args, args.out, learned, scoring_precision=precision, policy_name=policy.name)
     print((args.out / "table2.md").read_text())
     ov = result["overall"]
     print(

@@ -43,6 +43,6 @@ def run(args) -> int:
     min_force_experiment(
         objects, args.object, policies, args.out, args.trials, args.seed, config.max_regrasps
     )
-    write_config(args, args.out, policy_config=config.to_dict())
+    write_config(args, args.out, config)
     print((args.out / "min_force.md").read_text())
     return 0

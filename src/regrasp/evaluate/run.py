@@ -34,9 +34,10 @@ def world_for(objects: ObjectSet, policy, sim: SimConfig | None = None) -> World
     return World(objects, sim or getattr(policy, "sim", None) or SimConfig())
 
 
-def write_evaluation_config(out: Path, arguments: dict, policy_config=None, **extra) -> None:
-    """``out/config.json``: the evaluation's ``arguments``, the resolved ``policy_config`` (a
-    ``PolicyConfig``; None for a policy without one) and where the result came from."""
+def write_run_config(out: Path, arguments: dict, policy_config=None, **extra) -> None:
+    """``out/config.json`` of an evaluation, a minimum-force run or any output: its
+    ``arguments``, the resolved ``policy_config`` (a ``PolicyConfig``; None for a policy
+    without one), ``extra`` and where the result came from (``provenance``)."""
     from regrasp.provenance import provenance
 
     config = {

@@ -210,7 +210,7 @@ class _Demo:
     def evaluate(
         self, set_name: str, policy: str, recipe_name: str = "paper", round2: bool = False
     ) -> None:
-        from regrasp.evaluate.run import evaluate, write_evaluation_config
+        from regrasp.evaluate.run import evaluate, write_run_config
         from regrasp.policy.build import build_policy
         from regrasp.policy.config import RECIPES
 
@@ -234,7 +234,7 @@ class _Demo:
                 config.max_regrasps,
                 progress=self.progress,
             )
-            write_evaluation_config(
+            write_run_config(
                 folder,
                 {
                     "policy": "learned" if learned else policy,
@@ -281,7 +281,7 @@ class _Demo:
 
     def min_force(self) -> None:
         from regrasp.evaluate.min_force import min_force_experiment
-        from regrasp.evaluate.run import write_evaluation_config
+        from regrasp.evaluate.run import write_run_config
         from regrasp.policy.build import build_policy
         from regrasp.policy.config import PolicyConfig
 
@@ -307,7 +307,7 @@ class _Demo:
                 "seed": self.s.seed,
                 "checkpoint": ckpt,
             }
-            write_evaluation_config(self.run.min_force, arguments, PolicyConfig())
+            write_run_config(self.run.min_force, arguments, PolicyConfig())
 
         self.stages.run("minimum force", self.run.min_force / "min_force.md", run)
 

@@ -6,6 +6,7 @@ the normalisation, the montage and the analyses all use these names; none spells
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -45,6 +46,17 @@ GEL = "gel"  # which gel the GelSights wore (0: the calibrated one; regrasp.sim.
 KIND = "kind"  # grasp | hold | release
 OBJECT_NAME = "object_name"
 OBJECT_NAME_MAX_CHARS = 64  # stored as fixed-length ASCII (data.schema.STRING_FIELDS)
+_OBJECT_NAME_CHARS = re.compile(r"[A-Za-z0-9_-]+")  # matched whole: no separator, no newline
+
+
+def object_name_problem(name: Any) -> str | None:
+    """What is wrong with ``name`` as an object's name (None: nothing): a string of 1-64
+    letters, digits, ``_`` or ``-`` (object files, imported grasps and the shards alike)."""
+    if not isinstance(name, str) or not _OBJECT_NAME_CHARS.fullmatch(name):
+        return f"must use only letters, digits, _ and -, got {name!r}"
+    if len(name) > OBJECT_NAME_MAX_CHARS:
+        return f"must be at most {OBJECT_NAME_MAX_CHARS} characters, got {len(name)}"
+    return None
 
 
 def tactile_difference(image: Any, background: Any) -> Any:

@@ -70,7 +70,7 @@ def _fixture_record(i: int) -> dict:
 def test_a_file_flammkuchen_wrote_imports(tmp_path):
     assert _import(FIXTURE, tmp_path / "out") == 2
     rows = _rows(tmp_path / "out")
-    assert rows[F.OBJECT_NAME].astype(str).tolist() == ["yellow_mug", "rubber duck"]
+    assert rows[F.OBJECT_NAME].astype(str).tolist() == ["yellow_mug", "rubber_duck"]  # a space becomes _, as object files spell names
     assert rows[F.LABEL_SIM].tolist() == [1, 0]
     # the duck was dropped: no contact on the gels after the lift; the mug still pressed them
     assert rows[F.LABEL_TACTILE].tolist() == [1, 0]
@@ -143,7 +143,7 @@ def test_resume_keeps_finished_shards_and_redoes_broken_ones(tmp_path):
         kinect_hw=(54, 96),
         gelsight_hw=(48, 64),
     )
-    with pytest.raises(DatasetError, match="different import config"):
+    with pytest.raises(DatasetError, match="changed since this import began"):
         _import(tmp_path / "src", tmp_path / "out", shard_trials=2)
 
 
@@ -152,9 +152,9 @@ def test_resume_keeps_finished_shards_and_redoes_broken_ones(tmp_path):
     [
         ("pickled", "stored pickled"),
         ("no_label", "no is_gripping"),
-        ("float_image", "expected a uint8 colour image"),
-        ("gray_image", "expected an H x W x 3 colour image"),
-        ("label_2", "must be 0 or 1"),
+        ("float_image", "expected an H x W x 3 uint8 image"),
+        ("gray_image", "expected an H x W x 3 uint8 image"),
+        ("label_2", "must be exactly 0 or 1"),
     ],
 )
 def test_bad_records_are_named(tmp_path, damage, message):

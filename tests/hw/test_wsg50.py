@@ -112,6 +112,9 @@ def test_unreachable_or_silent_grippers():
         def recv(self, n):
             raise ConnectionResetError(104, "Connection reset by peer")
 
+        def settimeout(self, seconds):
+            pass
+
     g.transport.sock = Reset()
     with pytest.raises(W.GripperError, match="cannot send"):
         g.width_mm()

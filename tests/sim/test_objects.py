@@ -80,7 +80,7 @@ def _yaml(body: str) -> str:
         ),
         (
             "  - {name: a, shape: box, size: [0.01, 0.01, 0.01], mass: -1, friction: 0.5}\n",
-            r"object 'a' \(#0\): field 'mass': must be > 0",
+            r"object 'a' \(#0\): field 'mass': must be >= 0.001",
         ),
         (
             "  - {name: a, shape: cone, size: [0.01], mass: 1, friction: 0.5}\n",

@@ -39,7 +39,7 @@ def run(args) -> int:
     )
     claim(args, "collection")
     n = import_fos(args.src, args.out, cfg, progress=not args.no_progress)
-    total = sum(count for _, _, count in cfg.sources)
+    total = sum(source[2] for source in cfg.sources)
     print(
         f"imported {n} grasps ({total} in {len(cfg.sources)} files) into {args.out}; "
         f"`regrasp dataset info {args.out}` summarises them"

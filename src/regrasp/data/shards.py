@@ -204,14 +204,17 @@ def dataset_fingerprint(roots: list[Path]) -> str:
 
 def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...]) -> set[int]:
     """Create or check a dataset folder written shard by shard (a collection, an import);
-    return the trial ids its finished shards hold. ``meta`` is written as COLLECTION_FILE, or
-    checked against the one there on ``keys`` (another configuration is refused rather than
-    mixed); leftover ``.tmp`` files are deleted; every chunk of every finished shard is read
-    and a broken one quarantined (``*.broken``), so its trials are made again."""
+    return the trial ids its finished shards hold. ``meta`` is written as COLLECTION_FILE, or,
+    once a shard is finished, checked against the one there on ``keys`` (another configuration
+    is refused rather than mixed; a run that failed before its first shard leaves nothing to
+    mix, and a corrected rerun replaces its metadata); leftover ``.tmp`` files are deleted;
+    every chunk of every finished shard is read and a broken one quarantined (``*.broken``),
+    so its trials are made again."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / COLLECTION_FILE
-    if path.exists():
+    finished = list_shards(out) or list(out.glob("shard-*" + BROKEN_SUFFIX))
+    if path.exists() and finished:
         try:
             old = json.loads(path.read_text())
         except json.JSONDecodeError as exc:
@@ -223,7 +226,7 @@ def prepare_dataset_folder(out: Path, meta: dict[str, Any], keys: tuple[str, ...
                     f"{out} was made with a different {what}; resume with the "
                     "same settings, or use a new folder"
                 )
-    else:
+    else:  # new, or a run that failed before its first shard: nothing to mix with
         fileio.write_text(path, json.dumps(meta, indent=2))
     for stale in out.glob("shard-*.h5.tmp"):
         stale.unlink()

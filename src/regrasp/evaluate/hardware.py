@@ -61,7 +61,7 @@ def build_robot(
         arm = load_adapter(cfg.arm.adapter, cfg.arm.options, "arm.adapter")
     tactile = (sim.gelsight_left.height_px, sim.gelsight_left.width_px)
     gelsights = {
-        side: GelSightReader(open_source(s.source), tactile, s.crop_px)
+        side: GelSightReader(open_source(s.source, dry_run), tactile, s.crop_px)
         for side, s in (("left", cfg.gelsight_left), ("right", cfg.gelsight_right))
     }
     cam = cfg.camera
@@ -70,8 +70,8 @@ def build_robot(
             "camera", "needs intrinsics (fx, fy > 0, cx, cy) and a 4 x 4 camera_to_table"
         )
     camera = DepthCamera(
-        open_source(cam.color),
-        open_source(cam.depth),
+        open_source(cam.color, dry_run),
+        open_source(cam.depth, dry_run),
         cam.intrinsics,
         np.asarray(cam.camera_to_table),
         (sim.camera.rgb_height_px, sim.camera.rgb_width_px),

@@ -118,12 +118,18 @@ class OpenNIDepth:
         self._cap.release()
 
 
-def open_source(settings) -> FrameSource:
-    """The frames ``settings`` (``hw.config.SourceSettings``) name: a recording, an adapter
-    (``package.module:Class``), an OpenNI2 depth device or an OpenCV camera."""
+def open_source(settings, dry_run: bool = False) -> FrameSource:
+    """The frames ``settings`` (``hw.config.SourceSettings``) name: a recording, a registered
+    adapter (``hw.adapters``; never built in a dry run), an OpenNI2 depth device or an
+    OpenCV camera."""
     if settings.recorded is not None:
         return RecordedFrames(settings.recorded)
     if settings.adapter is not None:
+        if dry_run:
+            raise SensorError(
+                f"adapter {settings.adapter!r} is not built in a dry run; give the sensor a "
+                "`recorded` folder of frames for the dry run"
+            )
         return load_adapter(settings.adapter, settings.options, "adapter")
     if settings.device is None:
         raise SensorError(

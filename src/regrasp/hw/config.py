@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from regrasp.errors import RegraspError
+from regrasp.hw.checks import check_hardware_config
 from regrasp.sim.yaml_text import load_unique_keys, read_utf8
 
 
@@ -145,8 +146,7 @@ def load_hardware_config(path: str | Path) -> HardwareConfig:
     if not isinstance(data, dict) or "checkpoint" not in data:
         raise RegraspError(f"{path}: needs at least `checkpoint:` (the learned model)")
     cfg = _build(HardwareConfig, data, str(path))
-    if cfg.episodes < 1:
-        raise RegraspError(f"{path}: episodes must be at least 1")
+    check_hardware_config(cfg, str(path))
     here = path.parent
 
     def rebased(src: SourceSettings) -> SourceSettings:

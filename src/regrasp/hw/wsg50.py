@@ -19,8 +19,10 @@ state. Values outside the WSG-50-110's limits (stroke 0-110 mm, speed 5-420 mm/s
 
 from __future__ import annotations
 
+import math
 import socket
 import struct
+import time
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -130,20 +132,26 @@ def status_name(code: int) -> str:
 
 
 class Transport(Protocol):
-    """Bytes to and from the gripper: a TCP socket, or a dry run's printout."""
+    """Bytes to and from the gripper: a TCP socket, or a dry run's printout. ``receive``
+    returns exactly ``n`` bytes, or raises GripperError once ``time.monotonic()`` passes
+    ``deadline`` (None: no deadline)."""
 
     def send(self, data: bytes) -> None: ...
-    def receive(self, n: int) -> bytes: ...
+    def receive(self, n: int, deadline: float | None = None) -> bytes: ...
     def close(self) -> None: ...
 
 
 class TcpTransport:
     def __init__(self, host: str, port: int = DEFAULT_PORT, timeout_s: float = 10.0):
+        if not (isinstance(timeout_s, int | float) and math.isfinite(timeout_s) and timeout_s > 0):
+            raise GripperError(
+                f"WSG-50: timeout must be a positive number of seconds, got {timeout_s!r}"
+            )
         try:
             self.sock = socket.create_connection((host, port), timeout=timeout_s)
-        except OSError as exc:
+        except (OSError, UnicodeError, ValueError, OverflowError) as exc:
             raise GripperError(f"WSG-50 at {host}:{port}: cannot connect ({exc})") from exc
-        self.where = f"{host}:{port}"
+        self.where, self.timeout_s = f"{host}:{port}", float(timeout_s)
 
     def send(self, data: bytes) -> None:
         try:
@@ -151,9 +159,13 @@ class TcpTransport:
         except OSError as exc:  # reset, broken pipe: the gripper went away
             raise GripperError(f"WSG-50 at {self.where}: cannot send ({exc})") from exc
 
-    def receive(self, n: int) -> bytes:
+    def receive(self, n: int, deadline: float | None = None) -> bytes:
         out = b""
         while len(out) < n:
+            left = self.timeout_s if deadline is None else deadline - time.monotonic()
+            if left <= 0:
+                raise GripperError(f"WSG-50 at {self.where}: no complete answer in time")
+            self.sock.settimeout(left)
             try:
                 chunk = self.sock.recv(n - len(out))
             except TimeoutError as exc:
@@ -169,15 +181,15 @@ class TcpTransport:
         self.sock.close()
 
 
-def read_message(transport: Transport) -> tuple[int, bytes]:
+def read_message(transport: Transport, deadline: float | None = None) -> tuple[int, bytes]:
     """(command id, payload) of the next message, its CRC checked; bytes before a preamble
-    are skipped, as the vendor's receiver does."""
+    are skipped, as the vendor's receiver does, until ``deadline`` (``time.monotonic()``)."""
     seen = 0
     while seen < len(PREAMBLE):
-        seen = seen + 1 if transport.receive(1) == PREAMBLE[:1] else 0
-    head = transport.receive(3)
+        seen = seen + 1 if transport.receive(1, deadline) == PREAMBLE[:1] else 0
+    head = transport.receive(3, deadline)
     command, length = struct.unpack("<BH", head)
-    rest = transport.receive(length + 2)
+    rest = transport.receive(length + 2, deadline)
     if crc16(PREAMBLE + head + rest) != 0:
         raise GripperError(f"WSG-50: checksum error in the answer to command 0x{command:02x}")
     return command, rest[:length]
@@ -189,19 +201,24 @@ class WSG50:
 
     transport: Transport
     speed_mm_s: float = 50.0
+    # One deadline per command, for the whole exchange (resynchronising, pending answers,
+    # slow bytes); the transport's own timeout when it has one.
+    timeout_s: float | None = None
 
     @classmethod
     def connect(
         cls, host: str, port: int = DEFAULT_PORT, timeout_s: float = 10.0, speed_mm_s: float = 50.0
     ) -> WSG50:
-        return cls(TcpTransport(host, port, timeout_s), _checked(speed_mm_s, SPEED_MM_S, "speed"))
+        transport = TcpTransport(host, port, timeout_s)
+        return cls(transport, _checked(speed_mm_s, SPEED_MM_S, "speed"), transport.timeout_s)
 
     def command(self, command: int, payload: bytes = b"", pending: bool = False) -> bytes:
         """Send one command and return its answer's payload after the status; a pending
         command's result is waited for. GripperError names a refusal."""
         self.transport.send(encode(command, payload))
+        deadline = None if self.timeout_s is None else time.monotonic() + self.timeout_s
         while True:
-            answered, data = read_message(self.transport)
+            answered, data = read_message(self.transport, deadline)
             name = COMMAND_NAMES.get(command, f"0x{command:02x}")
             if answered != command:
                 raise GripperError(f"WSG-50: answer to 0x{answered:02x}, expected {name}")
@@ -218,7 +235,10 @@ class WSG50:
         data = self.command(command, NO_AUTO_UPDATE)
         if len(data) != 4:
             raise GripperError(f"WSG-50: {COMMAND_NAMES[command]} answered {len(data)} bytes")
-        return struct.unpack("<f", data)[0]
+        value = struct.unpack("<f", data)[0]
+        if not math.isfinite(value):
+            raise GripperError(f"WSG-50: {COMMAND_NAMES[command]} answered {value}")
+        return value
 
     def home(self) -> None:
         """Reference the fingers (the default direction); needed once after power-up."""
@@ -324,7 +344,7 @@ class DryRunTransport:
             value = bytes([self.state])
         self._answers += encode(command, struct.pack("<H", E_SUCCESS) + value)
 
-    def receive(self, n: int) -> bytes:
+    def receive(self, n: int, deadline: float | None = None) -> bytes:
         out, self._answers = bytes(self._answers[:n]), self._answers[n:]
         return out
 

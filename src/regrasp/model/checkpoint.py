@@ -25,6 +25,7 @@ from regrasp.model.network import VisuoTactileNet
 from regrasp.sim.config import SimConfig
 
 CHECKPOINT_VERSION = 1
+DIGESTS = "tensor_sha256"  # per member: tensor name -> SHA-256 of its bytes (checked at load)
 
 
 CHECKPOINT_FILE = "checkpoint.pt"  # inside a training run's folder
@@ -78,6 +79,7 @@ def save_checkpoint(
         "dataset_fingerprint": dataset,
         "iteration": int(iteration),
         "model": model.state_dict(),
+        DIGESTS: [tensor_digests(model.state_dict())],
         "optimizer": optimizer.state_dict() if optimizer is not None else {},
         "scheduler": scheduler.state_dict() if scheduler is not None else {},
         "extra": json.dumps(extra or {}),
@@ -108,6 +110,7 @@ def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = Non
         "dataset_fingerprint": first["dataset_fingerprint"],
         "iteration": first["iteration"],
         "members": [m["model"] for m in members],
+        DIGESTS: [tensor_digests(m["model"]) for m in members],
         "optimizer": {},
         "scheduler": {},
         "extra": json.dumps({**(extra or {}), "members": [str(p) for p in member_paths]}),
@@ -116,6 +119,43 @@ def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = Non
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
+
+
+def tensor_digests(state: dict[str, torch.Tensor]) -> dict[str, str]:
+    """SHA-256 of each tensor's bytes: a flipped or overwritten byte in a checkpoint that
+    still unpickles is found at load, and named."""
+    out = {}
+    for name, t in state.items():
+        raw = t.detach().cpu().contiguous().reshape(-1).view(torch.uint8).numpy()
+        out[name] = hashlib.sha256(raw.tobytes()).hexdigest()
+    return out
+
+
+def _check_states(ckpt: dict[str, Any], path: Path) -> None:
+    """Every member's tensors: their recorded checksums (checkpoints from before they were
+    recorded have none) and finiteness. The error names the member and the tensor."""
+    states = ckpt["members"] if "members" in ckpt else [ckpt.get("model")]
+    digests = ckpt.get(DIGESTS) or [None] * len(states)
+    if len(digests) != len(states):
+        raise CheckpointError(f"{path}: {len(states)} models but {len(digests)} checksum sets")
+    for i, (state, digest) in enumerate(zip(states, digests, strict=True)):
+        who = f"{path}: member {i}" if "members" in ckpt else str(path)
+        if not isinstance(state, dict) or not all(
+            isinstance(t, torch.Tensor) for t in state.values()
+        ):
+            raise CheckpointError(f"{who}: holds no model weights")
+        if digest is not None:
+            if set(digest) != set(state):
+                missing = sorted(set(digest) ^ set(state))[:3]
+                raise CheckpointError(f"{who}: tensors missing or added: {missing}")
+            for name, want in digest.items():
+                if tensor_digests({name: state[name]})[name] != want:
+                    raise CheckpointError(
+                        f"{who}: tensor {name!r} fails its checksum (the file was altered)"
+                    )
+        for name, t in state.items():
+            if t.is_floating_point() and not bool(torch.isfinite(t).all()):
+                raise CheckpointError(f"{who}: tensor {name!r} holds NaN or infinite values")
 
 
 def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, Any]:
@@ -136,17 +176,23 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
             f"{path}: checkpoint version {ckpt['checkpoint_version']}, "
             f"this regrasp reads {CHECKPOINT_VERSION}"
         )
-    if ckpt["schema_version"] not in READABLE_SCHEMA_VERSIONS:
+    if ckpt.get("schema_version") not in READABLE_SCHEMA_VERSIONS:
         raise CheckpointError(
-            f"{path}: trained on dataset schema {ckpt['schema_version']}, "
+            f"{path}: trained on dataset schema {ckpt.get('schema_version')}, "
             f"this regrasp reads {READABLE_SCHEMA_VERSIONS}"
         )
+    if not isinstance(ckpt.get("variant"), str) or not isinstance(ckpt.get("preset"), str):
+        raise CheckpointError(f"{path}: its metadata is damaged (no variant or preset)")
     if variant is not None and ckpt["variant"] != variant:
         raise CheckpointError(f"{path}: a '{ckpt['variant']}' model, not '{variant}'")
-    ckpt["model_config"] = json.loads(ckpt["model_config"])
-    ckpt["train_config"] = json.loads(ckpt["train_config"])
-    ckpt["extra"] = json.loads(ckpt["extra"])
-    ckpt["sim_config"] = json.loads(ckpt.get("sim_config", "null"))  # older checkpoints: none
+    _check_states(ckpt, path)
+    try:
+        for key in ("model_config", "train_config", "extra"):
+            ckpt[key] = json.loads(ckpt[key])
+        ckpt["sim_config"] = json.loads(ckpt.get("sim_config", "null"))  # older: none
+        ModelConfig(**ckpt["model_config"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CheckpointError(f"{path}: its metadata is damaged ({first_line(exc)})") from exc
     ckpt["path"] = str(path)
     return ckpt
 
@@ -162,9 +208,15 @@ def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet | Ensemble:
     ``Ensemble`` for an ensemble checkpoint (``save_ensemble``)."""
     states = ckpt["members"] if "members" in ckpt else [ckpt["model"]]
     models = []
-    for state in states:
+    for i, state in enumerate(states):
         model = VisuoTactileNet(ModelConfig(**ckpt["model_config"]))
-        model.load_state_dict(state)
+        try:
+            model.load_state_dict(state)
+        except (RuntimeError, KeyError, TypeError) as exc:  # a cut tensor, a missing key
+            who = f"member {i}" if "members" in ckpt else "its weights"
+            raise CheckpointError(
+                f"{ckpt.get('path', 'checkpoint')}: {who} do not fit the model ({first_line(exc)})"
+            ) from exc
         models.append(model.eval())
     return Ensemble(models).eval() if "members" in ckpt else models[0]
 

@@ -11,12 +11,12 @@ from typing import Any
 import numpy as np
 
 from regrasp.errors import RegraspError
-from regrasp.fields import OBJECT_NAME_MAX_CHARS
+from regrasp.fields import object_name_problem
 from regrasp.sim.objects import (
     MATERIALS,
     MAX_MASS_KG,
     MAX_SIZE_M,
-    NAME_PATTERN,
+    MIN_MASS_KG,
     PRIMITIVE_SHAPES,
     SHAPES,
     SIZE_LENGTH,
@@ -106,8 +106,10 @@ def _parse_part(ctx: _Field, index: int, raw: Any) -> PartSpec:
     for key in ("size", "pos"):
         if key not in raw:
             raise ctx.fail(f"{field}.{key}", "is required")
-    size = ctx.vector(f"{field}.size", raw["size"], SIZE_LENGTH[shape], positive=True)
-    pos = ctx.vector(f"{field}.pos", raw["pos"], 3)
+    size = ctx.vector(
+        f"{field}.size", raw["size"], SIZE_LENGTH[shape], positive=True, hi=MAX_SIZE_M
+    )
+    pos = ctx.vector(f"{field}.pos", raw["pos"], 3, lo=-MAX_SIZE_M, hi=MAX_SIZE_M)
     quat = ctx.vector(f"{field}.quat", raw.get("quat", [1, 0, 0, 0]), 4)
     if np.linalg.norm(quat) < 1e-9:
         raise ctx.fail(f"{field}.quat", "must not be all zeros")
@@ -129,6 +131,8 @@ def _parse_mesh(ctx: _Field, raw: dict, base_dir: Path | None) -> tuple[Path, tu
         vertices = mesh_vertices(mesh_path)
     except Exception as exc:  # trimesh raises many kinds
         raise ctx.fail("mesh", f"cannot be read ({exc})") from exc
+    if not np.isfinite(vertices).all():
+        raise ctx.fail("mesh", f"{mesh_path}: a vertex is not a finite number")
     if len(vertices) < 4 or np.ptp(vertices, axis=0).min() <= 0:
         raise ctx.fail(
             "mesh",
@@ -151,12 +155,9 @@ def _parse_material(ctx: _Field, raw: dict) -> str:
 
 
 def _parse_name(ctx: _Field, name: Any) -> str:
-    if not isinstance(name, str) or not NAME_PATTERN.match(name):
-        raise ctx.fail("name", f"must use only letters, digits, _ and -, got {name!r}")
-    if len(name) > OBJECT_NAME_MAX_CHARS:
-        raise ctx.fail(
-            "name", f"must be at most {OBJECT_NAME_MAX_CHARS} characters, got {len(name)}"
-        )
+    problem = object_name_problem(name)
+    if problem is not None:
+        raise ctx.fail("name", problem)
     return name
 
 
@@ -164,7 +165,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     """Validate one entry of ``objects:``; ``base_dir`` resolves relative mesh paths."""
     label = f"#{index}"
     if isinstance(raw, dict) and isinstance(raw.get("name"), str):
-        label = f"'{raw['name']}' (#{index})"
+        label = f"{raw['name']!r} (#{index})"
     ctx = _Field(source, label)
     if not isinstance(raw, dict):
         raise ObjectSpecError(f"{source}: object #{index}: must be a mapping, got {raw!r}")
@@ -178,10 +179,10 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
     shape = raw["shape"]
     if shape not in SHAPES:
         raise ctx.fail("shape", f"must be one of {' | '.join(SHAPES)}, got {shape!r}")
-    mass = ctx.number("mass", raw["mass"], lo=0.0, hi=MAX_MASS_KG)
+    mass = ctx.number("mass", raw["mass"], lo=MIN_MASS_KG, lo_open=False, hi=MAX_MASS_KG)
     friction = ctx.number("friction", raw["friction"], lo=0.0)
     softness = ctx.number("softness", raw.get("softness", 0.0), lo=0.0, lo_open=False, hi=1.0)
-    com = ctx.vector("com", raw.get("com", [0, 0, 0]), 3)
+    com = ctx.vector("com", raw.get("com", [0, 0, 0]), 3, lo=-MAX_SIZE_M, hi=MAX_SIZE_M)
     material = _parse_material(ctx, raw)
     rgba = None
     if "rgba" in raw:
@@ -204,7 +205,7 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
         if not isinstance(raw_parts, list) or not raw_parts:
             raise ctx.fail("parts", "is required for shape compound (a non-empty list)")
         parts = tuple(_parse_part(ctx, i, p) for i, p in enumerate(raw_parts))
-    return ObjectSpec(
+    spec = ObjectSpec(
         name=name,
         shape=shape,
         size=size,
@@ -218,6 +219,23 @@ def parse_object(raw: Any, index: int, source: str, base_dir: Path | None) -> Ob
         parts=parts,  # type: ignore[arg-type]
         material=material,
     )
+    _check_extent(ctx, spec)
+    return spec
+
+
+def _check_extent(ctx: _Field, spec: ObjectSpec) -> None:
+    """The whole object (a mesh after its scale, a compound's parts together) within the
+    same bounds as a primitive's size: half-extents and the bounding box's centre."""
+    lo, hi = spec.bounds_m()
+    half, centre = (hi - lo) / 2, (hi + lo) / 2
+    field = {"mesh": "scale", "compound": "parts"}.get(spec.shape, "size")
+    if half.max() > MAX_SIZE_M:
+        raise ctx.fail(field, f"the object's half-extent {half.max():g} m exceeds {MAX_SIZE_M:g} m")
+    if np.abs(centre).max() > MAX_SIZE_M:
+        raise ctx.fail(
+            field,
+            f"the object's centre lies {np.abs(centre).max():g} m off, beyond {MAX_SIZE_M:g} m",
+        )
 
 
 def parse_object_set(text: str, source: str, base_dir: Path | None = None) -> ObjectSet:

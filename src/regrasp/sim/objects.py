@@ -8,7 +8,6 @@ the field. Unknown fields are rejected so that a typo never silently becomes a d
 from __future__ import annotations
 
 import hashlib
-import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -24,10 +23,14 @@ SHAPES = PRIMITIVE_SHAPES + ("mesh", "compound")
 MATERIALS = ("matte", "dark", "glossy", "transparent")
 SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 3}
 BUILTIN_SETS = ("train", "easy", "hard")
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9_-]+$")
 # Sanity bounds that catch unit slips (grams written as kilograms, millimetres as metres):
-# the simulated table and the WSG-50 (110 mm stroke) hold nothing near them.
-MAX_MASS_KG, MAX_SIZE_M = 10.0, 0.5
+# the simulated table and the WSG-50 (110 mm stroke) hold nothing near them. MAX_SIZE_M bounds
+# every half-extent (a primitive's size, a part's, a mesh's after scale, the whole object's)
+# and every offset (a part's position, the centre of mass, a mesh's bounding-box centre).
+# MIN_MASS_KG: a gram, below the lightest object in the reference table (a table-tennis ball,
+# 2.7 g); far lighter bodies against the 5 kg finger drive leave the contact solver a mass
+# ratio it does not resolve.
+MAX_MASS_KG, MAX_SIZE_M, MIN_MASS_KG = 10.0, 0.5, 0.001
 
 
 def name_seed(name: str) -> int:

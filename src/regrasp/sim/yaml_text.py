@@ -1,5 +1,7 @@
-"""Reading YAML as a user wrote it: UTF-8 text (else an error naming the file and byte) and
-no key given twice in one mapping (YAML itself lets the last one win silently)."""
+"""Reading YAML as a user wrote it: UTF-8 text (else an error naming the file and byte), no
+key given twice in one mapping (YAML itself lets the last one win silently), and no document
+that aliases expand beyond ``MAX_EXPANDED_NODES`` values (a "billion laughs" file of a few
+hundred bytes would otherwise take minutes and gigabytes to walk)."""
 
 from __future__ import annotations
 
@@ -10,9 +12,48 @@ import yaml
 
 from regrasp.errors import RegraspError, first_line
 
+MAX_EXPANDED_NODES = 100_000  # values in a document with its aliases expanded
+
+
+def expanded_nodes(node: yaml.Node) -> int:
+    """How many values ``node`` holds with every alias expanded (an alias is composed as the
+    anchored node itself, so shared nodes are counted once per use, computed once each)."""
+    sizes: dict[int, int] = {}
+    visiting: set[int] = set()
+    stack = [(node, False)]
+    while stack:
+        n, children_done = stack.pop()
+        if id(n) in sizes:
+            continue
+        if not children_done:
+            if id(n) in visiting:  # an alias inside its own anchor: endless when expanded
+                raise yaml.YAMLError("an alias refers to a node that contains it (refused)")
+            visiting.add(id(n))
+        kids = []
+        if isinstance(n, yaml.SequenceNode):
+            kids = list(n.value)
+        elif isinstance(n, yaml.MappingNode):
+            kids = [x for pair in n.value for x in pair]
+        if children_done:
+            sizes[id(n)] = 1 + sum(sizes.get(id(k), 0) for k in kids)
+            visiting.discard(id(n))
+            continue
+        stack.append((n, True))
+        stack.extend((k, False) for k in kids if id(k) not in sizes)
+    return sizes[id(node)]
+
 
 class UniqueKeyLoader(yaml.SafeLoader):
-    """YAML's safe loader refusing a key given twice in one mapping (the last would win)."""
+    """YAML's safe loader refusing a key given twice in one mapping (the last would win) and
+    a document whose aliases expand beyond ``MAX_EXPANDED_NODES`` values."""
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None and expanded_nodes(node) > MAX_EXPANDED_NODES:
+            raise yaml.YAMLError(
+                f"its aliases expand to more than {MAX_EXPANDED_NODES:,} values (refused)"
+            )
+        return node
 
     def construct_mapping(self, node, deep=False):
         seen = set()

@@ -42,7 +42,7 @@ def test_the_readmes_links_exist():
 
 
 def test_the_readme_states_the_number_of_tests_pytest_collects():
-    stated = re.search(r"`make test` runs ([\d,]+) tests", README.read_text())
+    stated = re.search(r"`make test`\s+runs\s+([\d,]+)\s+tests", README.read_text())
     assert stated, "the README says how many tests `make test` runs"
     out = subprocess.run(
         [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],

@@ -70,7 +70,10 @@ def _fixture_record(i: int) -> dict:
 def test_a_file_flammkuchen_wrote_imports(tmp_path):
     assert _import(FIXTURE, tmp_path / "out") == 2
     rows = _rows(tmp_path / "out")
-    assert rows[F.OBJECT_NAME].astype(str).tolist() == ["yellow_mug", "rubber_duck"]  # a space becomes _, as object files spell names
+    assert rows[F.OBJECT_NAME].astype(str).tolist() == [
+        "yellow_mug",
+        "rubber_duck",
+    ]  # a space becomes _, as object files spell names
     assert rows[F.LABEL_SIM].tolist() == [1, 0]
     # the duck was dropped: no contact on the gels after the lift; the mug still pressed them
     assert rows[F.LABEL_TACTILE].tolist() == [1, 0]

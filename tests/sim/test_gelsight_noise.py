@@ -82,10 +82,7 @@ def test_replay_restores_the_gel_and_the_same_frames(world):
     world.move_to([0.0, 0.0, 0.05, 0.0])
     world.close(10.0)
     state = world.get_state()
-    # after a step MuJoCo holds the contact forces of the step's start; reset_to computes
-    # them at the state itself, so compare replay with replay
-    world.reset_to(state)
-    image = world.tactile_image("left")
+    image = world.tactile_image("left")  # a restore is the straight run (test_branching.py)
     world.set_gel(0)
     world.move_to([0.0, 0.0, 0.08, 0.0])
     world.reset_to(state)

@@ -1,9 +1,12 @@
-"""Exact replay: a world's full state, saved and restored bit for bit (robomimic's EnvBase).
+"""Exact replay: a world's full state, saved and restored bit for bit (robomimic's EnvBase),
+derived quantities included, so that a branch from a saved state is the straight run.
 
 A mixin of ``World``.
 """
 
 from __future__ import annotations
+
+import copy
 
 import mujoco
 import numpy as np
@@ -32,6 +35,10 @@ class Replay:
             "background_left": self._background["left"].copy(),
             "background_right": self._background["right"].copy(),
             "gel": self._gel,
+            # Everything MuJoCo derived at this moment (contacts, their forces, sensors) as the
+            # step left it, so that a branch from this state reads exactly what the straight
+            # run read (an mj_forward at the restored state differs by about 2e-5 N).
+            "derived": copy.copy(self.data),
         }
 
     def reset_to(self, state: dict) -> None:
@@ -49,6 +56,19 @@ class Replay:
         self.model.pair_friction[:] = state["pair_friction"]
         self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
         self._gel = int(state["gel"])
+        derived = state.get("derived")
+        if derived is not None and _same_sizes(derived, self.data):
+            mujoco.mj_copyData(self.data, self.model, derived)  # the step's own derived data
+            return
         mujoco.mj_forward(self.model, self.data)  # derived quantities (contacts, sensors)
         # mj_forward rewrote the solver's warm start: put it back for a bit-exact replay.
         mujoco.mj_setState(self.model, self.data, physics, mujoco.mjtState.mjSTATE_INTEGRATION)
+
+
+def _same_sizes(a, b) -> bool:
+    """Two MjData of one model structure (an object's model rebuilt for the same object)."""
+    return (
+        a.qpos.shape == b.qpos.shape
+        and a.ctrl.shape == b.ctrl.shape
+        and (a.sensordata.shape == b.sensordata.shape)
+    )

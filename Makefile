@@ -21,6 +21,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_sim.py
 	$(BIN)/python benchmarks/bench_collect.py
+	$(BIN)/python benchmarks/bench_branching.py
 	$(BIN)/python benchmarks/bench_model.py
 	$(BIN)/regrasp plan-bench
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from regrasp import fields as F
 from regrasp.collect.labels import contact_fraction, tactile_contact
 from regrasp.collect.protocol import CollectConfig, run_trial, sample_action
 from regrasp.data.schema import ALL_FIELDS, IMAGE_FIELDS
@@ -94,3 +95,46 @@ def test_tactile_contact_detector():
     faint = bg.copy()
     faint[50:60, 70:90] += 2  # rounding-level change is not contact
     assert not tactile_contact(faint, bg)
+
+
+def _same_examples(a: list[dict], b: list[dict]) -> None:
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert set(x) == set(y)
+        for key in x:
+            np.testing.assert_array_equal(np.asarray(x[key]), np.asarray(y[key]), err_msg=key)
+
+
+def test_one_branch_is_the_papers_trial_bit_for_bit(world):
+    from regrasp.collect.protocol import run_branched_trial
+
+    for trial_id in (0, 5):
+        straight = run_trial(world, trial_id, CFG)
+        (branch,) = run_branched_trial(world, trial_id, CFG, 1)
+        assert (branch.success, branch.object_name) == (straight.success, straight.object_name)
+        _same_examples(branch.examples, straight.examples)
+
+
+def test_branches_share_the_state_and_each_runs_its_own_regrasp(world):
+    """Branch 0 is the trial itself; every branch grasps from the same saved state (the same
+    grasp images), opens to the same release state (checked against a fresh observation), and
+    carries its own random regrasp and outcome."""
+    from regrasp.collect.protocol import _first_grasp, run_branched_trial
+    from regrasp.fields import IMAGE_FIELDS as STATE_IMAGES
+
+    branches = run_branched_trial(world, 2, CFG, 3)
+    _same_examples(branches[0].examples, run_trial(world, 2, CFG).examples)
+    grasp = [b.examples[0] for b in branches]
+    for g in grasp[1:]:
+        for key in STATE_IMAGES:
+            np.testing.assert_array_equal(g[key], grasp[0][key])
+    actions = np.array([g[F.ACTION] for g in grasp])
+    assert len({tuple(a) for a in actions}) == 3  # three different regrasps
+    _first_grasp(world, 2, CFG)
+    world.open()
+    fresh = world.observe(False)
+    for b in branches:
+        for key in STATE_IMAGES:
+            np.testing.assert_array_equal(b.examples[2][key], fresh[key], err_msg=key)
+    with pytest.raises(ValueError, match="branches must be a whole number"):
+        run_branched_trial(world, 2, CFG, 0)

@@ -132,10 +132,10 @@ def _example(state: dict, kind: str, motion: np.ndarray, force_after: float, **m
     }
 
 
-def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> TrialResult:
-    """Steps 1-8 of the protocol (docs/dataset.md) for trial ``trial_id``. With ``policy``
-    (a learned policy, for ``cfg.on_policy``) the regrasp is the policy's choice, except with
-    probability ``cfg.on_policy.exploration``."""
+def _first_grasp(world: World, trial_id: int, cfg: CollectConfig, depth: bool = False):
+    """Steps 1-5: the object, its placement, the first grasp closed and observed. Returns
+    (the trial's random stream, object name, fitted cylinder, first force, the grasp's state,
+    the observation)."""
     rng = np.random.default_rng([cfg.seed, trial_id])
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
@@ -144,22 +144,35 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     cyl = approach_first_grasp(world, rng)
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
-    obs = world.observe(depth=policy is not None)  # the dataset stores no depth image
-    s_grasp = _state(obs, force0)
+    obs = world.observe(depth=depth)  # the dataset stores no depth image
+    return rng, name, cyl, force0, _state(obs, force0), obs
+
+
+def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> TrialResult:
+    """Steps 1-8 of the protocol (docs/dataset.md) for trial ``trial_id``. With ``policy``
+    (a learned policy, for ``cfg.on_policy``) the regrasp is the policy's choice, except with
+    probability ``cfg.on_policy.exploration``."""
+    rng, name, cyl, force0, s_grasp, obs = _first_grasp(world, trial_id, cfg, policy is not None)
     motion, force1 = sample_action(rng, world.config, world.commanded_pose())
     if policy is not None and rng.random() >= cfg.on_policy.exploration:
         policy.reset()  # each trial's regrasp is one decision from the trial's first grasp
         chosen = policy.act(obs, rng)
         motion, force1 = chosen.motion, chosen.force_n
+    return _regrasp_trial(world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1)
+
+
+def _regrasp_trial(world: World, trial_id: int, cfg: CollectConfig, name: str, cyl, s_grasp: dict,
+                   force0: float, motion, force1: float,
+                   release: dict | None = None) -> TrialResult:  # fmt: skip
+    """Steps 6-8 from the closed first grasp: the regrasp, its outcome, the three examples.
+    ``release``: the state on release when it is already known (a branch of a saved state
+    opens to the state every branch opens to), else observed."""
     seen: dict[str, dict] = {}  # the states on release and after the new close
-    done = regrasp(
-        world,
-        motion,
-        force1,
-        lift=True,
-        on_release=lambda: seen.update(release=_state(world.observe(False), force0)),
-        on_grasp=lambda: seen.update(hold=world.observe(False)),
-    )
+    observe_release = (lambda: seen.update(release=_state(world.observe(False), force0))
+                       ) if release is None else None  # fmt: skip
+    done = regrasp(world, motion, force1, lift=True, on_release=observe_release,
+                   on_grasp=lambda: seen.update(hold=world.observe(False)))  # fmt: skip
+    seen.setdefault("release", release)
     motion, force1, success = done.motion, done.force_n, bool(done.success)
     s_hold = _state(seen["hold"], force1)
     label_tactile = all(
@@ -180,3 +193,28 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
         _example(seen["release"], "release", motion, force1, **meta),
     ]
     return TrialResult(trial_id, name, examples, success, bool(fallen), cyl)
+
+
+def run_branched_trial(world: World, trial_id: int, cfg: CollectConfig,
+                       branches: int) -> list[TrialResult]:  # fmt: skip
+    """Trial ``trial_id``'s first grasp, then ``branches`` random regrasps of it, each run from
+    the exact saved state to its outcome (``World.get_state``/``reset_to``: a branch is the
+    straight run). Branch 0 is ``run_trial``'s own regrasp, example for example; branch k > 0
+    draws its regrasp from ``default_rng([seed, trial_id, k])``. Every branch's ``release``
+    example is the state the fingers open to, the same for all (observed once)."""
+    if isinstance(branches, bool) or not isinstance(branches, int) or branches < 1:
+        raise ConfigError("branches", f"must be a whole number of at least 1, got {branches!r}")
+    rng, name, cyl, force0, s_grasp, _ = _first_grasp(world, trial_id, cfg)
+    saved = world.get_state()
+    results, release = [], None
+    for k in range(branches):
+        if k > 0:
+            world.reset_to(saved)
+            rng = np.random.default_rng([cfg.seed, trial_id, k])
+        motion, force1 = sample_action(rng, world.config, world.commanded_pose())
+        result = _regrasp_trial(world, trial_id, cfg, name, cyl, s_grasp, force0, motion,
+                                force1, release)  # fmt: skip
+        release = result.examples[2]
+        release = {key: release[key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)}
+        results.append(result)
+    return results

@@ -41,6 +41,12 @@ LABEL_TACTILE = "label_tactile"  # 1: both GelSights show contact after the lift
 LABELS = (LABEL_SIM, LABEL_TACTILE)
 LABEL = "label"  # a dataset item's training target: one of LABELS, as float
 TRIAL_ID = "trial_id"
+# Counterfactual branches (collect --branches K): which of a state's K regrasps an example
+# is, and the shard row that holds its state's images (stored once per state). STATE_KEY is
+# not stored: examples with equal keys share one stored state.
+BRANCH = "branch"
+STATE_ROW = "state_row"
+STATE_KEY = "state_key"
 SEED = "seed"
 GEL = "gel"  # which gel the GelSights wore (0: the calibrated one; regrasp.sim.gelsight_noise)
 KIND = "kind"  # grasp | hold | release

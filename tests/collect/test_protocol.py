@@ -98,10 +98,12 @@ def test_tactile_contact_detector():
 
 
 def _same_examples(a: list[dict], b: list[dict]) -> None:
+    """``a`` (a branch's examples) holds ``b``'s (a trial's) and, besides, which branch it
+    is and which stored state it shares."""
     assert len(a) == len(b)
     for x, y in zip(a, b, strict=True):
-        assert set(x) == set(y)
-        for key in x:
+        assert set(x) - set(y) <= {F.BRANCH, F.STATE_KEY} and set(y) <= set(x)
+        for key in y:
             np.testing.assert_array_equal(np.asarray(x[key]), np.asarray(y[key]), err_msg=key)
 
 

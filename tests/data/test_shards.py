@@ -6,7 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
-from regrasp.data.schema import ALL_FIELDS, IMAGE_FIELDS, SCHEMA_VERSION
+from regrasp.data.schema import ALL_FIELDS, IMAGE_FIELDS, SCHEMA_VERSION, UNBRANCHED_SCHEMA_VERSION
 from regrasp.data.shards import DatasetError, open_shard, read_index, shard_name, write_shard
 
 
@@ -39,7 +39,7 @@ def test_round_trip_is_exact(tmp_path):
     size = write_shard(path, examples, {"collect_config": {"seed": 7}})
     assert size == path.stat().st_size and not list(tmp_path.glob("*.tmp"))
     with open_shard(path) as f:
-        assert f.attrs["schema_version"] == SCHEMA_VERSION
+        assert f.attrs["schema_version"] == UNBRANCHED_SCHEMA_VERSION  # no branches: 3
         assert '"seed": 7' in f.attrs["collect_config"]
         for i, e in enumerate(examples):
             for name in IMAGE_FIELDS:

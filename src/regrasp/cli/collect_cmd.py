@@ -43,6 +43,9 @@ def add_parser(sub) -> None:
         default=None,
         help="with --policy: the fraction of trials with a random regrasp (0.2)",
     )
+    p.add_argument("--branches", type=int, default=1,
+                   help="K random regrasps from each trial's saved first grasp, each to its "
+                   "outcome (1: the paper's protocol; docs/dataset.md)")  # fmt: skip
     add_policy_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_force(p)
@@ -84,6 +87,7 @@ def run(args) -> int:
         trial=TrialConfig(gels=args.gels),
         shard_trials=args.shard_trials,
         on_policy=on_policy,
+        branches=args.branches,
     )
     check_collect(args.trials, cfg, args.workers, args.backend, args.address, factory is not None)
     claim(args, "collection")
@@ -109,8 +113,13 @@ def run(args) -> int:
         f"added {added.trials} trials, {added.examples} examples "
         f"({added.examples / added.trials:.2f} per trial) in {wall:.0f} s: "
         f"{added.trials / wall * 3600:,.0f} trials/h with {args.workers} worker(s); "
-        f"success {added.successes / added.trials:.1%}, tactile label agrees "
-        f"{added.label_agree / added.trials:.1%}, {added.fallen / added.trials:.0%} ended "
+        + (
+            f"{added.regrasps} labelled regrasps ({added.regrasps / wall * 3600:,.0f}/h); "
+            if args.branches > 1
+            else ""
+        )
+        + f"success {added.successes / added.regrasps:.1%}, tactile label agrees "
+        f"{added.label_agree / added.regrasps:.1%}, {added.fallen / added.regrasps:.0%} ended "
         "tipped over, "
         f"{added.bytes / added.examples / 1024:.0f} KiB/example"
     )

@@ -34,7 +34,7 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.collect.labels import tactile_contact
 from regrasp.collect.workers import plan_chunks
-from regrasp.data.schema import SCHEMA_VERSION, UNKNOWN
+from regrasp.data.schema import UNBRANCHED_SCHEMA_VERSION, UNKNOWN
 from regrasp.data.shards import (
     COLLECTION_FILE,
     DatasetError,
@@ -319,7 +319,11 @@ def import_fos(src: str | Path, out: str | Path, cfg: ImportConfig, progress: bo
 
     src, out = Path(src), Path(out)
     folder = src if src.is_dir() else src.parent
-    meta = {"schema_version": SCHEMA_VERSION, "source": SOURCE, "import_config": cfg.to_dict()}
+    meta = {
+        "schema_version": UNBRANCHED_SCHEMA_VERSION,
+        "source": SOURCE,
+        "import_config": cfg.to_dict(),
+    }
     meta = json.loads(json.dumps(meta))  # tuples -> lists, as they read back
     _check_unchanged(out, cfg)
     done = prepare_dataset_folder(out, meta, ("schema_version", "source", "import_config"))

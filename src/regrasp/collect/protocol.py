@@ -72,17 +72,27 @@ class CollectConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     shard_trials: int = 25
     on_policy: OnPolicyConfig | None = None  # None: the paper's random regrasps
+    # Counterfactual branches: K random regrasps run from each trial's saved first grasp
+    # (run_branched_trial); 1: the paper's protocol, its data byte for byte.
+    branches: int = 1
 
     def __post_init__(self) -> None:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError("seed", f"must be a whole number of at least 0, got {self.seed!r}")
         if self.shard_trials < 1:
             raise ConfigError("shard_trials", f"must be at least 1, got {self.shard_trials}")
+        b = self.branches
+        if isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= 256:
+            raise ConfigError("branches", f"must be a whole number in [1, 256], got {b!r}")
+        if b > 1 and self.on_policy is not None:
+            raise ConfigError("branches", "are not made on-policy yet (collect without --policy)")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         if self.on_policy is None:  # random-regrasp datasets read as before on-policy existed
             del d["on_policy"]
+        if self.branches == 1:  # the paper's protocol: its metadata as before branches existed
+            del d["branches"]
         return d
 
 
@@ -214,6 +224,10 @@ def run_branched_trial(world: World, trial_id: int, cfg: CollectConfig,
         motion, force1 = sample_action(rng, world.config, world.commanded_pose())
         result = _regrasp_trial(world, trial_id, cfg, name, cyl, s_grasp, force0, motion,
                                 force1, release)  # fmt: skip
+        for example in result.examples:
+            example[F.BRANCH] = k
+        result.examples[0][F.STATE_KEY] = (trial_id, "grasp")  # stored once per state
+        result.examples[2][F.STATE_KEY] = (trial_id, "release")
         release = result.examples[2]
         release = {key: release[key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)}
         results.append(result)

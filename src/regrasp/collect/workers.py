@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from regrasp import fields as F
-from regrasp.collect.protocol import CollectConfig, run_trial
-from regrasp.data.schema import SCHEMA_VERSION
+from regrasp.collect.protocol import CollectConfig, run_branched_trial, run_trial
+from regrasp.data.schema import SCHEMA_VERSION, UNBRANCHED_SCHEMA_VERSION
 from regrasp.data.shards import prepare_dataset_folder, shard_name, write_shard
 from regrasp.errors import ConfigError
 from regrasp.parallel import map_unordered
@@ -31,16 +31,18 @@ PolicyFactory = Callable[[], Any]
 
 @dataclass
 class ChunkSummary:
-    trials: int = 0
+    trials: int = 0  # states: first grasps
+    regrasps: int = 0  # labelled regrasps: one a trial, or its branches
     examples: int = 0
-    successes: int = 0
-    label_agree: int = 0  # trials whose tactile label matches the simulator's
+    successes: int = 0  # of the regrasps
+    label_agree: int = 0  # regrasps whose tactile label matches the simulator's
     fallen: int = 0
     bytes: int = 0
     seconds: dict[str, float] = field(default_factory=dict)  # physics, camera, gelsight, ...
 
     def add(self, other: ChunkSummary) -> None:
-        for name in ("trials", "examples", "successes", "label_agree", "fallen", "bytes"):
+        for name in ("trials", "regrasps", "examples", "successes", "label_agree", "fallen",
+                     "bytes"):  # fmt: skip
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for key, value in other.seconds.items():
             self.seconds[key] = self.seconds.get(key, 0.0) + value
@@ -48,7 +50,7 @@ class ChunkSummary:
 
 def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
     meta = {
-        "schema_version": SCHEMA_VERSION,
+        "schema_version": SCHEMA_VERSION if cfg.branches > 1 else UNBRANCHED_SCHEMA_VERSION,
         "collect_config": cfg.to_dict(),
         "objects_source": objects.source,
         "objects_sha256": objects.content_sha256,
@@ -108,13 +110,18 @@ class Collector:
         summary = ChunkSummary()
         examples = []
         for trial_id in trial_ids:
-            result = run_trial(self.world, trial_id, self.cfg, self.policy)
-            examples.extend(result.examples)
+            if self.cfg.branches > 1:
+                results = run_branched_trial(self.world, trial_id, self.cfg, self.cfg.branches)
+            else:
+                results = [run_trial(self.world, trial_id, self.cfg, self.policy)]
             summary.trials += 1
-            summary.successes += int(result.success)
-            summary.fallen += int(result.fallen)
-            ex = result.examples[0]
-            summary.label_agree += int(ex[F.LABEL_SIM] == ex[F.LABEL_TACTILE])
+            for result in results:
+                examples.extend(result.examples)
+                summary.regrasps += 1
+                summary.successes += int(result.success)
+                summary.fallen += int(result.fallen)
+                ex = result.examples[0]
+                summary.label_agree += int(ex[F.LABEL_SIM] == ex[F.LABEL_TACTILE])
         t_write = time.perf_counter()
         path = self.out / shard_name(trial_ids[0], len(trial_ids))
         summary.bytes = write_shard(path, examples, {**self.attrs, "trial_ids": trial_ids})
@@ -221,5 +228,5 @@ def collect(
         for summary in results:
             total.add(summary)
             bar.update(summary.trials)
-            bar.set_postfix(success=f"{total.successes / total.trials:.1%}")
+            bar.set_postfix(success=f"{total.successes / max(1, total.regrasps):.1%}")
     return total

@@ -16,7 +16,7 @@ import torch
 
 from regrasp import fields as F
 from regrasp.data.schema import IMAGE_FIELDS, KINDS, NO_ACTION_KINDS
-from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index
+from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index, state_row_of
 from regrasp.errors import ConfigError
 
 
@@ -112,7 +112,8 @@ class GraspDataset(torch.utils.data.Dataset):
             ) from exc
 
     def _read(self, f, r: int) -> dict[str, Any]:
-        item: dict[str, Any] = {name: torch.from_numpy(f[name][r]) for name in IMAGE_FIELDS}
+        at = state_row_of(f, r)  # a branch's state images are stored once, at its first row
+        item: dict[str, Any] = {name: torch.from_numpy(f[name][at]) for name in IMAGE_FIELDS}
         pose, action, frame = f[F.POSE][r], f[F.ACTION][r], f[F.ACTION_GRIPPER_FRAME][r]
         item[F.POSE] = torch.from_numpy(pose)
         item[F.ACTION] = torch.from_numpy(action)
@@ -126,6 +127,7 @@ class GraspDataset(torch.utils.data.Dataset):
         item[F.KIND] = f[F.KIND][r].decode()
         item[F.OBJECT_NAME] = f[F.OBJECT_NAME][r].decode()
         item[F.TRIAL_ID] = int(f[F.TRIAL_ID][r])
+        item[F.BRANCH] = int(f[F.BRANCH][r]) if F.BRANCH in f else 0
         return item
 
     def has_actions(self) -> bool:

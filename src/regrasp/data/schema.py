@@ -12,8 +12,11 @@ from regrasp.fields import IMAGE_FIELDS
 
 # 2: the gel field; GelSight frames carry sensor noise. 3: the kind "evaluate" (a recorded
 # real grasp judged as it is: no action, its pose and forces unknown, stored as NaN).
-SCHEMA_VERSION = 3
-READABLE_SCHEMA_VERSIONS = (2, 3)  # a version-2 shard is a version-3 shard without "evaluate"
+# 4: counterfactual branches (BRANCH_FIELDS): K regrasps per state, the state's images
+# stored once. A shard without branches is still written as version 3, byte for byte.
+SCHEMA_VERSION = 4
+UNBRANCHED_SCHEMA_VERSION = 3
+READABLE_SCHEMA_VERSIONS = (2, 3, 4)  # a version-2 shard is a version-3 shard without "evaluate"
 # grasp, hold, release: the three examples of a collection trial (docs/dataset.md);
 # evaluate: the one example of an imported real grasp (regrasp.collect.fos).
 KINDS = ("grasp", "hold", "release", "evaluate")
@@ -32,6 +35,8 @@ __all__ = [
     "TRIAL_KINDS",
     "UNKNOWN",
     "VECTOR_FIELDS",
+    "BRANCH_FIELDS",
+    "UNBRANCHED_SCHEMA_VERSION",
 ]
 # name -> (dtype, per-example shape); images are uint8 H x W x 3 of the sensors' config.
 VECTOR_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
@@ -48,3 +53,9 @@ VECTOR_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
 }
 STRING_FIELDS = {F.KIND: 8, F.OBJECT_NAME: F.OBJECT_NAME_MAX_CHARS}  # fixed-length ASCII
 ALL_FIELDS = IMAGE_FIELDS + tuple(VECTOR_FIELDS) + tuple(STRING_FIELDS)
+# Version 4 only: the regrasp's index among its state's branches, and the row whose images
+# are its state's (its own, or the first row of that state in the shard).
+BRANCH_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
+    F.BRANCH: (np.int32, ()),
+    F.STATE_ROW: (np.int64, ()),
+}

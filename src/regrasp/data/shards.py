@@ -24,10 +24,12 @@ from regrasp import fields as F
 from regrasp import fileio
 from regrasp.data.schema import (
     ALL_FIELDS,
+    BRANCH_FIELDS,
     IMAGE_FIELDS,
     READABLE_SCHEMA_VERSIONS,
     SCHEMA_VERSION,
     STRING_FIELDS,
+    UNBRANCHED_SCHEMA_VERSION,
     VECTOR_FIELDS,
 )
 from regrasp.errors import RegraspError
@@ -71,15 +73,22 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
             raise DatasetError(f"{path}: {name} longer than {length} characters: {longest}")
     # Built in memory, then written by plain file I/O: a full disk raises one OSError (ENOSPC)
     # here, where HDF5 writing to a full disk crashed the process while closing the file.
+    branched = F.BRANCH in examples[0]
+    state_rows = _state_rows(examples) if branched else None
     buffer = io.BytesIO()
     with h5py.File(buffer, "w") as f:
-        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["schema_version"] = SCHEMA_VERSION if branched else UNBRANCHED_SCHEMA_VERSION
         f.attrs["package_version"] = regrasp.__version__
         for key, value in attrs.items():
             f.attrs[key] = value if isinstance(value, str | int | float) else json.dumps(value)
         for name in IMAGE_FIELDS:
             data = np.stack([e[name] for e in examples]).astype(np.uint8)
+            if branched:  # a shared state's images once: the other rows hold zeros
+                data[state_rows != np.arange(n)] = 0
             f.create_dataset(name, data=data, chunks=(1, *data.shape[1:]), **COMPRESSION)
+        if branched:
+            f.create_dataset(F.BRANCH, data=np.asarray([e[F.BRANCH] for e in examples], np.int32))
+            f.create_dataset(F.STATE_ROW, data=state_rows)
         for name, (dtype, shape) in VECTOR_FIELDS.items():
             data = np.asarray([e[name] for e in examples], dtype=dtype).reshape(n, *shape)
             f.create_dataset(name, data=data)
@@ -98,6 +107,22 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
         raise
     _fsync_dir(path.parent)
     return path.stat().st_size
+
+
+def _state_rows(examples: list[dict[str, Any]]) -> np.ndarray:
+    """Per example, the first row whose ``STATE_KEY`` it shares (its own row without one)."""
+    first: dict[Any, int] = {}
+    rows = np.arange(len(examples), dtype=np.int64)
+    for i, e in enumerate(examples):
+        key = e.get(F.STATE_KEY)
+        if key is not None:
+            rows[i] = first.setdefault(key, i)
+    return rows
+
+
+def state_row_of(f: h5py.File, row: int) -> int:
+    """The row holding ``row``'s state images (itself in a shard without branches)."""
+    return int(f[F.STATE_ROW][row]) if F.STATE_ROW in f else row
 
 
 def list_shards(folder: Path) -> list[Path]:
@@ -137,6 +162,8 @@ def read_index(path: Path) -> dict[str, np.ndarray]:
     with open_shard(path) as f:
         out = {name: f[name][:].astype(str) for name in STRING_FIELDS}
         out.update({name: f[name][:] for name in (F.TRIAL_ID, *F.LABELS)})
+        n = len(out[F.TRIAL_ID])
+        out[F.BRANCH] = f[F.BRANCH][:] if F.BRANCH in f else np.zeros(n, np.int32)
         # Read the last image chunk: a truncated file fails here rather than mid-training.
         try:
             for name in IMAGE_FIELDS:
@@ -165,7 +192,7 @@ def verify_shard(path: Path) -> str | None:
     except DatasetError as exc:
         return f"{where}: {exc}".replace(f"{path}: ", "", 1)
     with f:
-        for name in ALL_FIELDS:
+        for name in (*ALL_FIELDS, *(b for b in BRANCH_FIELDS if b in f)):
             data = f[name]
             rows = range(data.shape[0]) if data.chunks else [slice(None)]
             for row in rows:

@@ -39,9 +39,9 @@ def _ranges(ids: list[int]) -> list[str]:
 
 
 def _read_indexes(shards: list[Path], problems: list[str]):
-    """(kind counts, trial id -> (object, label_sim, label_tactile), trial id -> shard name,
-    examples, examples whose two labels agree) from the shards' indexes; a trial found in two
-    shards is added to ``problems``."""
+    """(kind counts, trial id -> (object, [(label_sim, label_tactile) of each branch]), trial
+    id -> shard name, examples, examples whose two labels agree) from the shards' indexes; a
+    trial found in two shards is added to ``problems``."""
     kinds, trials, owner = Counter(), {}, {}
     n = agree_examples = 0
     for shard in shards:
@@ -58,7 +58,7 @@ def _read_indexes(shards: list[Path], problems: list[str]):
         grasp = np.isin(idx[F.KIND], TRIAL_KINDS)  # one example per trial: its outcome
         columns = (F.TRIAL_ID, F.OBJECT_NAME, F.LABEL_SIM, F.LABEL_TACTILE)
         for t, name, y, yt in zip(*(idx[c][grasp] for c in columns), strict=True):
-            trials[int(t)] = (str(name), int(y), int(yt))
+            trials.setdefault(int(t), (str(name), []))[1].append((int(y), int(yt)))
     return kinds, trials, owner, n, agree_examples
 
 
@@ -74,9 +74,10 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
         raise DatasetError(f"{root}: no finalized shard-*.h5 files")
     problems = [p for p in map(verify_shard, shards) if p] if verify else []
     kinds, trials, owner, n, agree_examples = _read_indexes(shards, problems)
-    objects = Counter(name for name, _, _ in trials.values())
-    successes = sum(y for _, y, _ in trials.values())
-    agree = sum(y == yt for _, y, yt in trials.values())
+    objects = Counter(name for name, _ in trials.values())
+    labels = [label for _, branch_labels in trials.values() for label in branch_labels]
+    successes = sum(y for y, _ in labels)
+    agree = sum(y == yt for y, yt in labels)
     total_bytes = sum(p.stat().st_size for p in shards)
     meta = {}
     if (root / COLLECTION_FILE).is_file():
@@ -88,12 +89,13 @@ def summarize(root: str | Path, verify: bool = False) -> dict[str, Any]:
         "root": str(root),
         "source": meta.get("source", "simulation"),
         "examples": n,
-        "trials": len(trials),
+        "trials": len(trials),  # states: one first grasp each
+        "branches": len(labels),  # labelled regrasps: one a trial, K with --branches K
         "examples_per_trial": n / max(1, len(trials)),
         "objects": dict(sorted(objects.items())),
         "per_kind": {k: kinds.get(k, 0) for k in KINDS},
-        "success_rate": successes / max(1, len(trials)),
-        "label_agreement": agree / max(1, len(trials)),
+        "success_rate": successes / max(1, len(labels)),
+        "label_agreement": agree / max(1, len(labels)),
         "label_agreement_examples": agree_examples / max(1, n),
         "bytes": total_bytes,
         "bytes_per_example": total_bytes / max(1, n),
@@ -121,6 +123,10 @@ def format_summary(s: dict[str, Any]) -> str:
         "per kind: " + ", ".join(f"{k} {v}" for k, v in s["per_kind"].items()),
         f"trials per object ({len(s['objects'])} objects):",
     ]
+    if s.get("branches", s["trials"]) != s["trials"]:
+        lines.insert(1, f"{s['trials']} states, {s['branches']} labelled regrasps "
+                     f"({s['branches'] / s['trials']:.1f} branches per state; success and "
+                     "agreement below are of the regrasps)")  # fmt: skip
     lines += [f"  {name:<24} {count}" for name, count in s["objects"].items()]
     if s["missing_trials"]:
         lines.append(

@@ -1,0 +1,84 @@
+"""`regrasp collect --branches K`: K labelled regrasps per first grasp, the state's images
+stored once (schema 4), read back as K full examples, never split apart; K = 1 writes the
+paper's protocol as schema 3."""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import TEST_OBJECTS
+from regrasp import fields as F
+from regrasp.cli.main import main
+from regrasp.data.dataset import GraspDataset
+from regrasp.data.shards import list_shards, verify_shard
+from regrasp.data.splits import split_trials
+
+
+@pytest.fixture(scope="module")
+def branched(tmp_path_factory):
+    root = tmp_path_factory.mktemp("branched")
+    base = ["collect", "--objects", str(TEST_OBJECTS), "--trials", "2", "--no-progress"]
+    assert main([*base, "--branches", "3", "--out", str(root / "k3")]) == 0
+    assert main([*base, "--out", str(root / "k1")]) == 0
+    return root
+
+
+def test_each_state_carries_k_labelled_regrasps(branched, capsys):
+    ds = GraspDataset(branched / "k3", kinds=("grasp",))
+    assert len(ds) == 6  # 2 states x 3 branches
+    by_trial = {}
+    for i in range(len(ds)):
+        item = ds[i]
+        by_trial.setdefault(item[F.TRIAL_ID], []).append(item)
+    for items in by_trial.values():
+        assert sorted(it[F.BRANCH] for it in items) == [0, 1, 2]
+        for it in items[1:]:  # one state, read back in full for every branch
+            for key in F.IMAGE_FIELDS:
+                assert np.array_equal(it[key].numpy(), items[0][key].numpy()), key
+        assert len({tuple(it[F.ACTION].tolist()) for it in items}) == 3
+    assert main(["dataset", "info", str(branched / "k3")]) == 0
+    assert "2 states, 6 labelled regrasps" in capsys.readouterr().out
+
+
+def test_the_state_images_are_stored_once(branched):
+    (shard,) = list_shards(branched / "k3")
+    with h5py.File(shard) as f:
+        assert int(f.attrs["schema_version"]) == 4
+        rows = f[F.STATE_ROW][:]
+        kinds = f[F.KIND][:].astype(str)
+        shared = rows != np.arange(len(rows))
+        assert set(kinds[shared]) == {"grasp", "release"}  # hold states are each branch's own
+        assert shared.sum() == 2 * 2 * 2  # 2 states x (grasp, release) x 2 later branches
+        assert not f[F.TACTILE["left"]][np.nonzero(shared)[0][0]].any()  # nothing stored there
+    assert verify_shard(shard) is None
+    k1 = list_shards(branched / "k1")[0].stat().st_size
+    assert shard.stat().st_size < 2.5 * k1  # 3x the regrasps, well under 3x the bytes
+
+
+def test_one_branch_is_the_papers_schema_3(branched):
+    with h5py.File(list_shards(branched / "k1")[0]) as f:
+        assert int(f.attrs["schema_version"]) == 3
+        assert F.BRANCH not in f and F.STATE_ROW not in f
+    meta = json.loads((branched / "k1" / "collection.json").read_text())
+    assert meta["schema_version"] == 3 and "branches" not in meta["collect_config"]
+
+
+def test_the_branches_of_a_state_never_straddle_a_split(branched):
+    ds = GraspDataset(branched / "k3")
+    trials = ds.trial_keys()
+    assert len(trials) == 18 and len(set(trials)) == 2  # the branches share their trial key
+    for seed in range(4):
+        mask = split_trials(trials, 0.5, seed, salt=1)
+        assert not set(trials[mask]) & set(trials[~mask])
+
+
+def test_branches_are_refused_on_policy_and_out_of_range(tmp_path, capsys, tiny_model):
+    base = ["collect", "--objects", str(TEST_OBJECTS), "--trials", "1", "--out", str(tmp_path)]
+    assert main([*base, "--branches", "0"]) == 2
+    assert "--branches must be a whole number in [1, 256]" in capsys.readouterr().err
+    assert main([*base, "--branches", "2", "--policy", str(tiny_model)]) == 2
+    assert "are not made on-policy yet" in capsys.readouterr().err

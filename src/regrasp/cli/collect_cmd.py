@@ -43,9 +43,13 @@ def add_parser(sub) -> None:
         default=None,
         help="with --policy: the fraction of trials with a random regrasp (0.2)",
     )
-    p.add_argument("--branches", type=int, default=1,
-                   help="K random regrasps from each trial's saved first grasp, each to its "
-                   "outcome (1: the paper's protocol; docs/dataset.md)")  # fmt: skip
+    p.add_argument(
+        "--branches",
+        type=int,
+        default=1,
+        help="K random regrasps from each trial's saved first grasp, each to its "
+        "outcome (1: the paper's protocol; docs/dataset.md)",
+    )
     add_policy_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_force(p)

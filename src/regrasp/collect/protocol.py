@@ -171,17 +171,35 @@ def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> T
     return _regrasp_trial(world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1)
 
 
-def _regrasp_trial(world: World, trial_id: int, cfg: CollectConfig, name: str, cyl, s_grasp: dict,
-                   force0: float, motion, force1: float,
-                   release: dict | None = None) -> TrialResult:  # fmt: skip
+def _regrasp_trial(
+    world: World,
+    trial_id: int,
+    cfg: CollectConfig,
+    name: str,
+    cyl,
+    s_grasp: dict,
+    force0: float,
+    motion,
+    force1: float,
+    release: dict | None = None,
+) -> TrialResult:
     """Steps 6-8 from the closed first grasp: the regrasp, its outcome, the three examples.
     ``release``: the state on release when it is already known (a branch of a saved state
     opens to the state every branch opens to), else observed."""
     seen: dict[str, dict] = {}  # the states on release and after the new close
-    observe_release = (lambda: seen.update(release=_state(world.observe(False), force0))
-                       ) if release is None else None  # fmt: skip
-    done = regrasp(world, motion, force1, lift=True, on_release=observe_release,
-                   on_grasp=lambda: seen.update(hold=world.observe(False)))  # fmt: skip
+    observe_release = (
+        (lambda: seen.update(release=_state(world.observe(False), force0)))
+        if release is None
+        else None
+    )
+    done = regrasp(
+        world,
+        motion,
+        force1,
+        lift=True,
+        on_release=observe_release,
+        on_grasp=lambda: seen.update(hold=world.observe(False)),
+    )
     seen.setdefault("release", release)
     motion, force1, success = done.motion, done.force_n, bool(done.success)
     s_hold = _state(seen["hold"], force1)
@@ -205,8 +223,9 @@ def _regrasp_trial(world: World, trial_id: int, cfg: CollectConfig, name: str, c
     return TrialResult(trial_id, name, examples, success, bool(fallen), cyl)
 
 
-def run_branched_trial(world: World, trial_id: int, cfg: CollectConfig,
-                       branches: int) -> list[TrialResult]:  # fmt: skip
+def run_branched_trial(
+    world: World, trial_id: int, cfg: CollectConfig, branches: int
+) -> list[TrialResult]:
     """Trial ``trial_id``'s first grasp, then ``branches`` random regrasps of it, each run from
     the exact saved state to its outcome (``World.get_state``/``reset_to``: a branch is the
     straight run). Branch 0 is ``run_trial``'s own regrasp, example for example; branch k > 0
@@ -222,8 +241,9 @@ def run_branched_trial(world: World, trial_id: int, cfg: CollectConfig,
             world.reset_to(saved)
             rng = np.random.default_rng([cfg.seed, trial_id, k])
         motion, force1 = sample_action(rng, world.config, world.commanded_pose())
-        result = _regrasp_trial(world, trial_id, cfg, name, cyl, s_grasp, force0, motion,
-                                force1, release)  # fmt: skip
+        result = _regrasp_trial(
+            world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1, release
+        )
         for example in result.examples:
             example[F.BRANCH] = k
         result.examples[0][F.STATE_KEY] = (trial_id, "grasp")  # stored once per state

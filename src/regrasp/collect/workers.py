@@ -41,8 +41,15 @@ class ChunkSummary:
     seconds: dict[str, float] = field(default_factory=dict)  # physics, camera, gelsight, ...
 
     def add(self, other: ChunkSummary) -> None:
-        for name in ("trials", "regrasps", "examples", "successes", "label_agree", "fallen",
-                     "bytes"):  # fmt: skip
+        for name in (
+            "trials",
+            "regrasps",
+            "examples",
+            "successes",
+            "label_agree",
+            "fallen",
+            "bytes",
+        ):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for key, value in other.seconds.items():
             self.seconds[key] = self.seconds.get(key, 0.0) + value

@@ -124,9 +124,12 @@ def format_summary(s: dict[str, Any]) -> str:
         f"trials per object ({len(s['objects'])} objects):",
     ]
     if s.get("branches", s["trials"]) != s["trials"]:
-        lines.insert(1, f"{s['trials']} states, {s['branches']} labelled regrasps "
-                     f"({s['branches'] / s['trials']:.1f} branches per state; success and "
-                     "agreement below are of the regrasps)")  # fmt: skip
+        lines.insert(
+            1,
+            f"{s['trials']} states, {s['branches']} labelled regrasps "
+            f"({s['branches'] / s['trials']:.1f} branches per state; success and "
+            "agreement below are of the regrasps)",
+        )
     lines += [f"  {name:<24} {count}" for name, count in s["objects"].items()]
     if s["missing_trials"]:
         lines.append(

@@ -21,7 +21,6 @@ never redistribute the converted folder.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import unicodedata
 from dataclasses import asdict, dataclass
@@ -32,6 +31,7 @@ import h5py
 import numpy as np
 
 from regrasp import fields as F
+from regrasp import fileio
 from regrasp.collect.labels import tactile_contact
 from regrasp.collect.workers import plan_chunks
 from regrasp.data.schema import UNBRANCHED_SCHEMA_VERSION, UNKNOWN
@@ -280,7 +280,7 @@ def scan_sources(
     sources = []
     for path in source_files(src):
         n = check_source(path)
-        sources.append((path.name, path.stat().st_size, n, file_sha256(path)))
+        sources.append((path.name, path.stat().st_size, n, fileio.file_sha256(path)))
     return ImportConfig(
         tuple(sources), tuple(rgb_size_px), tuple(tactile_size_px), bgr, shard_trials
     )
@@ -301,14 +301,6 @@ def check_source(path: Path) -> int:
     if not names:
         raise DatasetError(f"{path}: /data holds no grasps")
     return len(names)
-
-
-def file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def import_fos(src: str | Path, out: str | Path, cfg: ImportConfig, progress: bool = True) -> int:

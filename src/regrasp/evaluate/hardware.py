@@ -31,7 +31,6 @@ from regrasp.hw.cameras import DepthCamera, GelSightReader, open_source
 from regrasp.hw.config import HardwareConfig
 from regrasp.hw.robot import DryRunArm, Robot
 from regrasp.hw.wsg50 import WSG50, DryRunTransport
-from regrasp.policy.build import build_policy
 from regrasp.sim.config import SimConfig, WorkspaceConfig, config_from_dict
 
 EPISODES_FILE, SUMMARY_FILE = "episodes.jsonl", "summary.json"
@@ -98,12 +97,12 @@ def _check_view_pose(pose, ws: WorkspaceConfig) -> None:
     """A view pose, where given, is finite and inside the workspace (the arm goes there)."""
     if pose is None:
         return
-    ranges = (ws.x_range_m, ws.y_range_m, ws.z_range_m)
-    for axis, v, (lo, hi) in zip("xyz", pose[:3], ranges, strict=True):
-        if not lo <= v <= hi:
-            raise ConfigError(
-                "arm.view_pose", f"{axis} = {v} m is outside the workspace [{lo}, {hi}] m"
-            )
+    out = ws.outside(pose)
+    if out is not None:
+        axis, v, (lo, hi) = out
+        raise ConfigError(
+            "arm.view_pose", f"{axis} = {v} m is outside the workspace [{lo}, {hi}] m"
+        )
     if not np.isfinite(pose[3]):
         raise ConfigError("arm.view_pose", f"yaw must be finite, got {pose[3]}")
 
@@ -113,6 +112,7 @@ def hardware_policy(cfg: HardwareConfig, recipe_name: str | None = None):
     with the YAML's threshold and max_regrasps over it) in the model's world with the real
     workspace, checked before anything moves."""
     from regrasp.model.checkpoint import load_checkpoint, sim_config_of
+    from regrasp.policy.build import policy_from_checkpoint
     from regrasp.policy.config import recipe
 
     config = recipe(
@@ -124,9 +124,10 @@ def hardware_policy(cfg: HardwareConfig, recipe_name: str | None = None):
             "is needed by the unsure fallback's fresh look "
             "(where the arm leaves the camera a clear view of the table)",
         )
-    sim = robot_world(sim_config_of(load_checkpoint(cfg.checkpoint)) or SimConfig(), cfg)
+    ckpt = load_checkpoint(cfg.checkpoint)  # read (and its checksums checked) once
+    sim = robot_world(sim_config_of(ckpt) or SimConfig(), cfg)
     _check_view_pose(cfg.arm.view_pose, sim.workspace)
-    policy = build_policy(cfg.checkpoint, config, sim=sim)
+    policy = policy_from_checkpoint(ckpt, config, sim=sim)
     if not policy.model.cfg.use_action:
         raise ConfigError(
             "checkpoint",

@@ -41,10 +41,16 @@ def _made_by(config: dict[str, Any], notes: list[str]) -> str:
     return f"[{notes.index(note) + 1}]"
 
 
-def _recipe(config: dict[str, Any]) -> str:
+def _recipe(config: dict[str, Any], any_objective: bool = False) -> str:
+    """The recipe a run's ``policy_config`` is ("custom" when none, "-" without a learned
+    policy); with ``any_objective`` the objective is not part of it (min-force runs both
+    objectives of one recipe)."""
     if config.get("policy") not in (None, "learned") or not config.get("policy_config"):
         return "-"
-    return recipe_name(PolicyConfig.from_dict(config["policy_config"])) or "custom"
+    policy = dict(config["policy_config"])
+    if any_objective:
+        policy["objective"] = PolicyConfig().objective
+    return recipe_name(PolicyConfig.from_dict(policy)) or "custom"
 
 
 def table2_row(folder: Path, notes: list[str]) -> tuple[tuple, str]:
@@ -77,23 +83,17 @@ def table2_row(folder: Path, notes: list[str]) -> tuple[tuple, str]:
 def min_force_rows(folder: Path, notes: list[str]) -> list[str]:
     result = json.loads((folder / "min_force.json").read_text())
     config = _config(folder)
+    recipe = _recipe(config, any_objective=True)
     rows = []
     for objective, r in result.items():
         k, n, f = PAPER_MIN_FORCE.get(objective, (None, None, None))
         paper = "-" if k is None else f"{k}/{n} at {f:.0f} N"
         rows.append(
-            f"| {config.get('object', folder.name)} | {objective} | {_recipe_of_min_force(config)} "
+            f"| {config.get('object', folder.name)} | {objective} | {recipe} "
             f"| {r['successes']}/{r['trials']} [{r['wilson_low']:.0%}, {r['wilson_high']:.0%}] "
             f"| {r['mean_force_n']:.1f} N | {paper} | {_made_by(config, notes)} |"
         )
     return rows
-
-
-def _recipe_of_min_force(config: dict[str, Any]) -> str:
-    if not config.get("policy_config"):
-        return "-"
-    c = {**config["policy_config"], "objective": "max_success"}
-    return recipe_name(PolicyConfig.from_dict(c)) or "custom"
 
 
 def results_markdown(folders: list[str | Path]) -> str:

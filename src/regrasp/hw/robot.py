@@ -86,13 +86,10 @@ class Robot:
         return self.arm.pose()
 
     def check_pose(self, pose) -> None:
-        ws = self.config.workspace
-        for axis, (lo, hi) in zip("xyz", (ws.x_range_m, ws.y_range_m, ws.z_range_m), strict=True):
-            v = float(pose["xyz".index(axis)])
-            if not lo - 1e-6 <= v <= hi + 1e-6:
-                raise CommandError(
-                    f"target {axis} = {v:.3f} m outside the workspace [{lo}, {hi}] m"
-                )
+        out = self.config.workspace.outside(pose, tolerance_m=1e-6)
+        if out is not None:
+            axis, v, (lo, hi) = out
+            raise CommandError(f"target {axis} = {v:.3f} m outside the workspace [{lo}, {hi}] m")
 
     def move_to(self, pose) -> None:
         pose = np.asarray(pose, dtype=float)

@@ -46,11 +46,7 @@ def checkpoint_sha256(path: str | Path) -> str:
     path = checkpoint_path(path)
     if not path.is_file():
         raise CheckpointError(f"{path}: no such checkpoint")
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+    return fileio.file_sha256(path)
 
 
 def save_checkpoint(

@@ -25,9 +25,8 @@ def build_policy(
     ``config`` says (default: the paper's recipe). A policy acts in ``sim`` when given (a
     real robot's workspace), else in the world its model's data came from (the default world
     for older checkpoints)."""
-    from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint, sim_config_of
-    from regrasp.policy.baselines import CylinderPolicy, RandomRegraspPolicy
-    from regrasp.policy.learned import LearnedPolicy
+    from regrasp.model.checkpoint import load_checkpoint
+    from regrasp.policy.baselines import CylinderPolicy
 
     config = config or PolicyConfig()
     if name not in POLICIES:
@@ -37,7 +36,21 @@ def build_policy(
         return CylinderPolicy(sim=sim or SimConfig())
     if checkpoint is None:
         raise ConfigError("checkpoint", f"is needed by the {name} policy (a trained model)")
-    ckpt = load_checkpoint(checkpoint)
+    return policy_from_checkpoint(load_checkpoint(checkpoint), config, name, sim)
+
+
+def policy_from_checkpoint(
+    ckpt: dict,
+    config: PolicyConfig | None = None,
+    name: str = "learned",
+    sim: SimConfig | None = None,
+):
+    """``build_policy`` from a checkpoint already read (``model.checkpoint.load_checkpoint``)."""
+    from regrasp.model.checkpoint import model_from_checkpoint, sim_config_of
+    from regrasp.policy.baselines import RandomRegraspPolicy
+    from regrasp.policy.learned import LearnedPolicy
+
+    config = config or PolicyConfig()
     model = model_from_checkpoint(ckpt)
     sim = sim or sim_config_of(ckpt) or SimConfig()
     if name == "random":

@@ -118,6 +118,15 @@ class WorkspaceConfig:
     object_xy_range_m: tuple[float, float] = (-0.10, 0.10)
     object_out_of_bounds_m: float = 0.16  # beyond: out of reach for grasp + regrasp
 
+    def outside(self, pose, tolerance_m: float = 0.0) -> tuple[str, float, tuple] | None:
+        """The first of x, y, z of ``pose`` outside its range, as (axis, value, (low, high));
+        None when the position is inside (to ``tolerance_m``)."""
+        ranges = (self.x_range_m, self.y_range_m, self.z_range_m)
+        for axis, value, (lo, hi) in zip("xyz", pose[:3], ranges, strict=True):
+            if not lo - tolerance_m <= float(value) <= hi + tolerance_m:
+                return axis, float(value), (lo, hi)
+        return None
+
     def clip_motion(self, base_pose, motion):
         """``motion`` (dx, dy, dz, ...) cut so that base_pose + motion stays inside (m)."""
         m = np.array(motion, dtype=float)

@@ -208,14 +208,12 @@ class World(Sensing, Replay):
             raise CommandError(f"a gripper pose is (x, y, z, yaw), got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise CommandError(f"gripper pose must be finite, got {arr.tolist()}")
-        ws = self.config.workspace
-        for value, (lo, hi), axis in zip(
-            arr[:3], (ws.x_range_m, ws.y_range_m, ws.z_range_m), "xyz", strict=True
-        ):
-            if not lo <= value <= hi:
-                raise CommandError(
-                    f"gripper {axis} = {value:.4f} m is outside the workspace [{lo}, {hi}] m"
-                )
+        out = self.config.workspace.outside(arr)
+        if out is not None:
+            axis, value, (lo, hi) = out
+            raise CommandError(
+                f"gripper {axis} = {value:.4f} m is outside the workspace [{lo}, {hi}] m"
+            )
         if abs(arr[3]) > 2 * math.pi:
             raise CommandError(f"gripper yaw = {arr[3]:.3f} rad is outside [-2pi, 2pi]")
         return arr

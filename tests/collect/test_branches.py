@@ -82,3 +82,14 @@ def test_branches_are_refused_on_policy_and_out_of_range(tmp_path, capsys, tiny_
     assert "--branches must be a whole number in [1, 256]" in capsys.readouterr().err
     assert main([*base, "--branches", "2", "--policy", str(tiny_model)]) == 2
     assert "are not made on-policy yet" in capsys.readouterr().err
+
+
+def test_a_checkpoint_records_its_datas_schema(branched, tiny_model):
+    """Trained on unbranched data a checkpoint says schema 3, so a regrasp that reads only
+    versions 2 and 3 still reads it; the training data's schema is the newest of its folders'."""
+    from regrasp.model.checkpoint import load_checkpoint
+    from regrasp.train.setup import data_schema_version
+
+    assert load_checkpoint(tiny_model)["schema_version"] == 3
+    k1, k3 = branched / "k1", branched / "k3"
+    assert [data_schema_version(r) for r in ([k1], [k3], [k1, k3])] == [3, 4, 4]

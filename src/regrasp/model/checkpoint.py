@@ -62,12 +62,13 @@ def save_checkpoint(
     scheduler: Any = None,
     extra: dict | None = None,
     sim_config: dict | None = None,
+    schema_version: int = SCHEMA_VERSION,
 ) -> None:
     """Write atomically (temporary file, then rename). ``sim_config``: the ``SimConfig.to_dict``
-    of the world the training data came from."""
+    of the world the training data came from; ``schema_version``: that data's schema."""
     payload = {
         "checkpoint_version": CHECKPOINT_VERSION,
-        "schema_version": SCHEMA_VERSION,
+        "schema_version": int(schema_version),
         "variant": variant,
         "preset": preset,
         "model_config": json.dumps(model.cfg.to_dict()),
@@ -98,7 +99,7 @@ def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = Non
             raise CheckpointError(f"{member_paths[0].parent}: ensemble members differ in {key}")
     payload = {
         "checkpoint_version": CHECKPOINT_VERSION,
-        "schema_version": SCHEMA_VERSION,
+        "schema_version": max(int(m["schema_version"]) for m in members),
         "variant": first["variant"],
         "preset": first["preset"],
         "model_config": json.dumps(first["model_config"]),

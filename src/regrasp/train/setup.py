@@ -15,6 +15,7 @@ import torch.distributed as dist
 from regrasp import fields as F
 from regrasp.cores import threads_for
 from regrasp.data.dataset import GraspDataset, action_vector
+from regrasp.data.schema import UNBRANCHED_SCHEMA_VERSION
 from regrasp.data.shards import COLLECTION_FILE, dataset_fingerprint, read_collection
 from regrasp.errors import ConfigError, RegraspError
 from regrasp.model.checkpoint import (
@@ -47,6 +48,9 @@ class Run:
     world: int = 1
     device: torch.device = torch.device("cpu")
     start: int = 0  # first iteration of this process's share of the run
+    # the schema of the training data (3 without counterfactual branches): a checkpoint of
+    # unbranched data stays readable by a regrasp that predates schema 4
+    schema_version: int = UNBRANCHED_SCHEMA_VERSION
 
     def save(self, iteration: int, extra: dict | None = None) -> None:
         save_checkpoint(
@@ -61,6 +65,7 @@ class Run:
             scheduler=self.sched,
             extra=extra,
             sim_config=self.sim_config,
+            schema_version=self.schema_version,
         )
 
 
@@ -206,7 +211,19 @@ def build_run(
         world,
         device,
         0 if state is None else int(state["iteration"]),
+        data_schema_version(roots),
     )
+
+
+def data_schema_version(roots: list[Path]) -> int:
+    """The newest schema among the data folders' collection metadata (3 where none says)."""
+    versions = [
+        int(read_collection(r).get("schema_version", UNBRANCHED_SCHEMA_VERSION))
+        if (r / COLLECTION_FILE).is_file()
+        else UNBRANCHED_SCHEMA_VERSION
+        for r in roots
+    ]
+    return max(versions)
 
 
 def _resolved(

@@ -27,9 +27,10 @@ BUILTIN_SETS = ("train", "easy", "hard")
 # the simulated table and the WSG-50 (110 mm stroke) hold nothing near them. MAX_SIZE_M bounds
 # every half-extent (a primitive's size, a part's, a mesh's after scale, the whole object's)
 # and every offset (a part's position, the centre of mass, a mesh's bounding-box centre).
-# MIN_MASS_KG: a gram, below the lightest object in the reference table (a table-tennis ball,
-# 2.7 g); far lighter bodies against the 5 kg finger drive leave the contact solver a mass
-# ratio it does not resolve.
+# MIN_MASS_KG: a gram, a sanity bound below every object this project uses (the lightest:
+# the rule-book table-tennis ball, 2.7 g; the lightest training object, 4.4 g). It refuses
+# absurd values (1e-300 kg); how the simulation behaves between 1 g and 2.7 g was not
+# measured.
 MAX_MASS_KG, MAX_SIZE_M, MIN_MASS_KG = 10.0, 0.5, 0.001
 
 

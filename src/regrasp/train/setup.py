@@ -152,6 +152,21 @@ def optimizer(cfg: TrainConfig, params) -> torch.optim.Optimizer:
     raise ConfigError("optimizer", f"must be adam or sgd, got {cfg.optimizer!r}")
 
 
+def _resumed(ckpt_path: Path, variant: str, preset: str, fingerprint: str, roots) -> dict | None:
+    """The checkpoint a resumed run continues (None when there is none yet), checked to be
+    of this preset and this dataset."""
+    if not ckpt_path.exists():
+        return None
+    state = load_checkpoint(ckpt_path, variant)
+    if state["preset"] != preset:
+        raise CheckpointError(f"{ckpt_path}: a '{state['preset']}' preset model, not '{preset}'")
+    if state["dataset_fingerprint"] != fingerprint:
+        raise CheckpointError(
+            f"{ckpt_path} was trained on another dataset than {', '.join(map(str, roots))}"
+        )
+    return state
+
+
 def build_run(
     roots: list[Path],
     out: Path,
@@ -168,17 +183,7 @@ def build_run(
     torch.manual_seed(cfg.seed + 7919 * (cfg.bootstrap + 1))  # an ensemble member's own init
     model = VisuoTactileNet(model_config(preset, variant))
     fingerprint = dataset_fingerprint(roots)
-    state = None
-    if resume and ckpt_path.exists():
-        state = load_checkpoint(ckpt_path, variant)
-        if state["preset"] != preset:
-            raise CheckpointError(
-                f"{ckpt_path}: a '{state['preset']}' preset model, not '{preset}'"
-            )
-        if state["dataset_fingerprint"] != fingerprint:
-            raise CheckpointError(
-                f"{ckpt_path} was trained on another dataset than {', '.join(map(str, roots))}"
-            )
+    state = _resumed(ckpt_path, variant, preset, fingerprint, roots) if resume else None
     cfg = _resolved(cfg, device, world, None if state is None else state["train_config"])
     torch.set_num_threads(cfg.threads)
     if state is not None:

@@ -51,3 +51,15 @@ def tiny_model(small_dataset, tmp_path_factory):
     cfg = replace(TRAIN_PRESETS["tiny"], iterations=4)
     train(small_dataset, out, "tactile_vision", "tiny", cfg, progress=False)
     return out
+
+
+@pytest.fixture(scope="session")
+def branched_dataset(tmp_path_factory, test_objects):
+    """Four trials of the tests' objects, four counterfactual regrasps each (schema 4)."""
+    from regrasp.collect.protocol import CollectConfig
+    from regrasp.collect.workers import collect
+
+    out = tmp_path_factory.mktemp("branched") / "d"
+    cfg = CollectConfig(objects=str(TEST_OBJECTS), seed=7, shard_trials=2, branches=4)
+    collect(test_objects, 4, out, cfg, progress=False)
+    return out

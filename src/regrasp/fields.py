@@ -47,6 +47,8 @@ TRIAL_ID = "trial_id"
 BRANCH = "branch"
 STATE_ROW = "state_row"
 STATE_KEY = "state_key"
+# A training item's state: equal for the branches of one state (train.ranking.state_groups).
+STATE_GROUP = "state_group"
 SEED = "seed"
 GEL = "gel"  # which gel the GelSights wore (0: the calibrated one; regrasp.sim.gelsight_noise)
 KIND = "kind"  # grasp | hold | release

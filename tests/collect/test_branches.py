@@ -13,9 +13,11 @@ import pytest
 from conftest import TEST_OBJECTS
 from regrasp import fields as F
 from regrasp.cli.main import main
+from regrasp.collect.protocol import CollectConfig, OnPolicyConfig
 from regrasp.data.dataset import GraspDataset
 from regrasp.data.shards import list_shards, verify_shard
 from regrasp.data.splits import split_trials
+from regrasp.errors import ConfigError
 
 
 @pytest.fixture(scope="module")
@@ -76,12 +78,74 @@ def test_the_branches_of_a_state_never_straddle_a_split(branched):
         assert not set(trials[mask]) & set(trials[~mask])
 
 
-def test_branches_are_refused_on_policy_and_out_of_range(tmp_path, capsys, tiny_model):
+def test_branches_out_of_range_and_depth_without_policy_are_refused(tmp_path, capsys):
     base = ["collect", "--objects", str(TEST_OBJECTS), "--trials", "1", "--out", str(tmp_path)]
     assert main([*base, "--branches", "0"]) == 2
     assert "--branches must be a whole number in [1, 256]" in capsys.readouterr().err
-    assert main([*base, "--branches", "2", "--policy", str(tiny_model)]) == 2
-    assert "are not made on-policy yet" in capsys.readouterr().err
+    assert main([*base, "--branches", "2", "--max-depth", "3"]) == 2
+    assert "--max-depth needs --policy and --branches K >= 2" in capsys.readouterr().err
+    with pytest.raises(ConfigError, match="max_depth"):
+        OnPolicyConfig(max_depth=11)
+
+
+class ScriptedPolicy:
+    """Starts where the collection would, then regrasps by +1 cm in x at 20 N each time;
+    asks to lift at its ``lift_at``-th decision."""
+
+    name = "scripted"
+
+    def __init__(self, world, lift_at: int = 99):
+        self.world, self.lift_at, self.acts, self.starts = world, lift_at, 0, 0
+
+    def reset(self) -> None:
+        self.acts = 0
+
+    def start(self, cloud, camera, rng):
+        from regrasp.sim.cylinder import fitted_cylinder
+        from regrasp.sim.episode import first_grasp_pose
+
+        self.starts += 1
+        return first_grasp_pose(fitted_cylinder(cloud, camera, rng), rng, self.world.config)
+
+    def act(self, obs, rng):
+        from regrasp.policy.base import Action
+
+        self.acts += 1
+        motion = np.array([0.0 if self.acts == 1 else 0.01, 0.0, 0.0, 0.0])
+        return Action(motion, 20.0, lift=self.acts >= self.lift_at)
+
+
+@pytest.mark.parametrize("lift_at", [99, 2])
+def test_on_policy_branches_start_where_the_policy_goes(world, lift_at):
+    """The policy's closes come first (the first close and up to max_depth regrasps, fewer
+    when it would lift); branch 0 is its next choice, the other branches random ones."""
+    from regrasp.collect.onpolicy import run_policy_branched_trial
+
+    on_policy = OnPolicyConfig(exploration=0.0, max_depth=3)
+    cfg = CollectConfig(objects=str(TEST_OBJECTS), seed=7, branches=3, on_policy=on_policy)
+    policy = ScriptedPolicy(world, lift_at)
+    results = run_policy_branched_trial(world, 0, cfg, policy)
+    assert len(results) == 3 and policy.starts == 1
+    grasps = [r.examples[0] for r in results]
+    assert [g[F.BRANCH] for g in grasps] == [0, 1, 2]
+    for g in grasps[1:]:  # one state, three different regrasps of it
+        assert np.array_equal(g[F.POSE], grasps[0][F.POSE])
+        assert not np.array_equal(g[F.ACTION], grasps[0][F.ACTION])
+    closes = policy.acts - 1  # the choice is its last decision
+    assert closes == (1 if lift_at == 2 else 3)  # 3: trial 0's depth; 1: it would lift next
+    assert np.allclose(grasps[0][F.ACTION][:4], [0.01, 0, 0, 0], atol=1e-6)  # its choice
+    assert grasps[0][F.FORCE_AFTER] == pytest.approx(20.0)
+
+
+def test_an_on_policy_round_with_branches(tmp_path, capsys, tiny_model):
+    out = tmp_path / "d"
+    args = ["collect", "--objects", str(TEST_OBJECTS), "--trials", "1", "--no-progress"]
+    more = ["--branches", "2", "--policy", str(tiny_model), "--max-depth", "1", "--out", str(out)]
+    assert main([*args, *more]) == 0
+    meta = json.loads((out / "collection.json").read_text())["collect_config"]
+    assert meta["branches"] == 2 and meta["on_policy"]["max_depth"] == 1
+    assert main(["dataset", "info", str(out)]) == 0
+    assert "1 states, 2 labelled regrasps" in capsys.readouterr().out
 
 
 def test_a_checkpoint_records_its_datas_schema(branched, tiny_model):

@@ -48,7 +48,15 @@ def add_parser(sub) -> None:
         type=int,
         default=1,
         help="K random regrasps from each trial's saved first grasp, each to its "
-        "outcome (1: the paper's protocol; docs/dataset.md)",
+        "outcome (1: the paper's protocol; docs/dataset.md); with --policy, from the state "
+        "the policy reaches, branch 0 its own choice",
+    )
+    p.add_argument(
+        "--max-depth",
+        type=int,
+        default=None,
+        help="with --policy and --branches: the most regrasps the policy makes before its "
+        "state is branched, uniform from 0 (default: the regrasp limit, 10)",
     )
     add_policy_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -59,6 +67,8 @@ def add_parser(sub) -> None:
 def _on_policy(args):
     """(OnPolicyConfig, the policy factory) of --policy, --exploration and the recipe; (None,
     None) for the paper's random regrasps."""
+    if args.max_depth is not None and (args.policy is None or args.branches < 2):
+        raise ConfigError("max_depth", "needs --policy and --branches K >= 2")
     if args.policy is None:
         if args.exploration is not None:
             raise ConfigError("exploration", "needs --policy (on-policy collection)")
@@ -70,6 +80,8 @@ def _on_policy(args):
 
     load_checkpoint(args.policy)  # a readable regrasp checkpoint, before any folder is made
     chosen = {} if args.exploration is None else {"exploration": args.exploration}
+    if args.max_depth is not None:
+        chosen["max_depth"] = args.max_depth
     on_policy = OnPolicyConfig(
         checkpoint=str(args.policy),
         **chosen,

@@ -24,7 +24,8 @@ def claim(args, kind: str) -> Path:
 
 
 def add_training_options(parser) -> None:
-    """--workers, --precision and --threads (``train.config.train_config``'s overrides)."""
+    """--workers, --precision, --threads, --rank-weight and --rank-group
+    (``train.config.train_config``'s overrides)."""
     parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
     parser.add_argument(
         "--precision",
@@ -40,6 +41,19 @@ def add_training_options(parser) -> None:
         help="PyTorch threads (default: the cores no other process keeps "
         "busy at the start; kept for the run, as the weights depend on "
         "it)",
+    )
+    parser.add_argument(
+        "--rank-weight",
+        type=float,
+        default=None,
+        help="weight of the within-state ranking term over a state's branches (data from "
+        "collect --branches K); default 0: the paper's loss",
+    )
+    parser.add_argument(
+        "--rank-group",
+        type=int,
+        default=None,
+        help="branches of one state per batch unit with --rank-weight (default 4)",
     )
 
 

@@ -46,6 +46,8 @@ def run(args) -> int:
         args.workers,
         precision=args.precision,
         threads=args.threads,
+        rank_weight=args.rank_weight,
+        rank_group=args.rank_group,
     )
     variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")

@@ -64,6 +64,8 @@ def run(args) -> int:
         args.cache_mib,
         args.precision,
         args.threads,
+        args.rank_weight,
+        args.rank_group,
     )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")

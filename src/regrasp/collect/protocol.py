@@ -19,7 +19,7 @@ import numpy as np
 from regrasp import fields as F
 from regrasp.collect.labels import tactile_contact
 from regrasp.errors import ConfigError
-from regrasp.sim.config import SimConfig
+from regrasp.sim.config import MAX_REGRASPS, SimConfig
 from regrasp.sim.cylinder import Cylinder
 from regrasp.sim.episode import (
     approach_first_grasp,
@@ -56,10 +56,18 @@ class OnPolicyConfig:
     checkpoint_sha256: str = ""  # a retrained model at the same path is another dataset
     exploration: float = 0.2
     policy: dict = field(default_factory=dict)
+    # With branches (collect.onpolicy): the most regrasps of its own the policy makes before
+    # its state is branched (uniform in 0..max_depth after the first close).
+    max_depth: int = MAX_REGRASPS
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.exploration <= 1.0:
             raise ConfigError("exploration", f"must be within [0, 1], got {self.exploration}")
+        d = self.max_depth
+        if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d <= MAX_REGRASPS:
+            raise ConfigError(
+                "max_depth", f"must be a whole number in [0, {MAX_REGRASPS}], got {d!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -84,8 +92,6 @@ class CollectConfig:
         b = self.branches
         if isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= 256:
             raise ConfigError("branches", f"must be a whole number in [1, 256], got {b!r}")
-        if b > 1 and self.on_policy is not None:
-            raise ConfigError("branches", "are not made on-policy yet (collect without --policy)")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -93,6 +99,8 @@ class CollectConfig:
             del d["on_policy"]
         if self.branches == 1:  # the paper's protocol: its metadata as before branches existed
             del d["branches"]
+            if self.on_policy is not None:  # the paper's on-policy round has no depth
+                del d["on_policy"]["max_depth"]
         return d
 
 

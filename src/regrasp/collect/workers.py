@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from regrasp import fields as F
+from regrasp.collect.onpolicy import run_policy_branched_trial
 from regrasp.collect.protocol import CollectConfig, run_branched_trial, run_trial
 from regrasp.data.schema import SCHEMA_VERSION, UNBRANCHED_SCHEMA_VERSION
 from regrasp.data.shards import prepare_dataset_folder, shard_name, write_shard
@@ -117,7 +118,9 @@ class Collector:
         summary = ChunkSummary()
         examples = []
         for trial_id in trial_ids:
-            if self.cfg.branches > 1:
+            if self.cfg.branches > 1 and self.policy is not None:
+                results = run_policy_branched_trial(self.world, trial_id, self.cfg, self.policy)
+            elif self.cfg.branches > 1:
                 results = run_branched_trial(self.world, trial_id, self.cfg, self.cfg.branches)
             else:
                 results = [run_trial(self.world, trial_id, self.cfg, self.policy)]

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 from regrasp import fields as F
 from regrasp.data.schema import KINDS
+from regrasp.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,17 @@ class TrainConfig:
     # PyTorch intra-op threads (0: the cores no other process keeps busy when the run starts,
     # regrasp.cores). Kept for the whole run and saved: the weights depend on it.
     threads: int = 0
+    # The within-state ranking term (train.ranking): loss = cross-entropy + rank_weight x the
+    # pairwise loss over the branches of one state; 0: the paper's loss and batches. Batches
+    # then hold batch_size // rank_group states of rank_group branches each.
+    rank_weight: float = 0.0
+    rank_group: int = 4
+
+    def __post_init__(self) -> None:
+        if not (self.rank_weight >= 0.0 and math.isfinite(self.rank_weight)):
+            raise ConfigError(
+                "rank_weight", f"must be a finite number >= 0, got {self.rank_weight}"
+            )
 
 
 TRAIN_PRESETS = {
@@ -60,6 +73,8 @@ def train_config(
     cache_mib: int | None = None,
     precision: str | None = None,
     threads: int | None = None,
+    rank_weight: float | None = None,
+    rank_group: int | None = None,
 ) -> TrainConfig:
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
@@ -71,5 +86,7 @@ def train_config(
         "cache_mib": cache_mib,
         "precision": precision,
         "threads": threads,
+        "rank_weight": rank_weight,
+        "rank_group": rank_group,
     }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -20,6 +20,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 import torch.distributed as dist
 import torch.nn.functional as nnf
@@ -47,6 +48,14 @@ from regrasp.train.metrics import (
     reliability_diagram,
     roc_auc,
     sigmoid,
+)
+from regrasp.train.ranking import (
+    GroupedExamples,
+    StateBatches,
+    check_groups,
+    state_groups,
+    within_state_auc,
+    within_state_rank_loss,
 )
 from regrasp.train.setup import Run, build_run, weights_in_sync
 
@@ -86,6 +95,8 @@ def train(
         )
     masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
     masks, parts = member_subsets(everything, masks, cfg.seed, cfg.bootstrap)
+    if cfg.rank_weight > 0:  # before anything is written
+        check_groups(state_groups(parts["train"]), cfg.rank_group, cfg.batch_size)
     if (out / CHECKPOINT_FILE).exists() and not resume:
         raise ConfigError(
             "resume", f"is needed to continue {out / CHECKPOINT_FILE} (or train into a new folder)"
@@ -157,9 +168,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     from tqdm import tqdm
 
     cfg, out, rank = run.cfg, run.out, run.rank
-    sampler = IterationBatches(
-        len(run.splits["train"]), cfg.batch_size, cfg.seed, run.start, end, rank, run.world
-    )
+    sampler, groups = _sampler(run, end)
     log_path = out / "log.csv"
     new_log = rank == 0 and (run.start == 0 or not log_path.exists())
     if rank == 0 and not new_log:
@@ -173,6 +182,8 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     run.net.train()
     try:
         data, workers = _cached(run)
+        if groups is not None:
+            data = GroupedExamples(data, groups)
         for it, batch in zip(
             range(run.start, end), loader(data, sampler, workers=workers), strict=True
         ):
@@ -201,6 +212,21 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     return seen
 
 
+def _sampler(run: Run, end: int) -> tuple[torch.utils.data.Sampler, np.ndarray | None]:
+    """The paper's batches, or with the ranking term state-grouped ones and each training
+    example's state group."""
+    cfg, n = run.cfg, len(run.splits["train"])
+    if cfg.rank_weight == 0:
+        batches = IterationBatches(n, cfg.batch_size, cfg.seed, run.start, end, run.rank, run.world)
+        return batches, None
+    groups = state_groups(run.splits["train"])
+    check_groups(groups, cfg.rank_group, cfg.batch_size)
+    batches = StateBatches(
+        groups, cfg.batch_size, cfg.rank_group, cfg.seed, run.start, end, run.rank, run.world
+    )
+    return batches, groups
+
+
 def _cached(run: Run) -> tuple[torch.utils.data.Dataset, int]:
     """(training examples, DataLoader workers): the training examples decoded once and kept
     in memory when they fit in ``cache_mib``, then the validation examples (validated every
@@ -227,7 +253,8 @@ def _truncate_log(path: Path, last_iteration: int) -> None:
 def _step(run: Run, batch: dict, it: int) -> float:
     """One optimisation step on a batch; the random crops are seeded by (seed, iteration)."""
     gen = torch.Generator().manual_seed(run.cfg.seed * 1_000_003 + it)
-    loss = train_step(run.net, run.opt, batch, gen, run.cfg.precision, run.device)
+    cfg = run.cfg
+    loss = train_step(run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight)
     run.sched.step()
     return loss
 
@@ -239,13 +266,19 @@ def train_step(
     generator: torch.Generator,
     precision: str,
     device: torch.device,
+    rank_weight: float = 0.0,
 ) -> float:
-    """Forward, cross-entropy, backward, update; returns the loss. ``precision`` ``bf16``
+    """Forward, cross-entropy (plus ``rank_weight`` x the within-state ranking term over the
+    batch's ``F.STATE_GROUP``), backward, update; returns the loss. ``precision`` ``bf16``
     runs the passes under bfloat16 autocast; the logits and the loss are float32."""
     batch = {k: (v.to(device) if torch.is_tensor(v) else v) for k, v in batch.items()}
     with torch.autocast(device.type, dtype=torch.bfloat16, enabled=precision == "bf16"):
         logits = net(batch, generator)
-    loss = nnf.binary_cross_entropy_with_logits(logits.float(), batch[F.LABEL].float())
+    labels = batch[F.LABEL].float()
+    loss = nnf.binary_cross_entropy_with_logits(logits.float(), labels)
+    if rank_weight > 0:
+        groups = batch[F.STATE_GROUP]
+        loss = loss + rank_weight * within_state_rank_loss(logits.float(), labels, groups)
     opt.zero_grad(set_to_none=True)
     loss.backward()
     opt.step()
@@ -262,6 +295,7 @@ def _finish(run: Run) -> dict[str, Any]:
     raw, calibrated = sigmoid(logits), sigmoid(a * logits + b)
     reliability_diagram(labels, raw, calibrated, run.out / "reliability.png")
     majority = max(labels.mean(), 1 - labels.mean())
+    ranked, pairs = within_state_auc(logits, labels, state_groups(run.splits["val"]))
     run.save(run.cfg.iterations, extra={"platt": [a, b]})
     return {
         "val_accuracy": accuracy(raw, labels),
@@ -270,6 +304,9 @@ def _finish(run: Run) -> dict[str, Any]:
         "ece_before": expected_calibration_error(raw, labels),
         "ece_after": expected_calibration_error(calibrated, labels),
         "chance": float(majority),
+        # the branches of one held-out state ordered right (NaN: no branched states)
+        "val_within_state_auc": ranked,
+        "val_within_state_pairs": pairs,
         "platt": [a, b],
         "iterations": run.cfg.iterations,
     }

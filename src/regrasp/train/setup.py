@@ -185,6 +185,8 @@ def build_run(
     fingerprint = dataset_fingerprint(roots)
     state = _resumed(ckpt_path, variant, preset, fingerprint, roots) if resume else None
     cfg = _resolved(cfg, device, world, None if state is None else state["train_config"])
+    if state is not None:
+        _same_loss(cfg, state["train_config"], ckpt_path)
     torch.set_num_threads(cfg.threads)
     if state is not None:
         model.load_state_dict(state["model"])
@@ -218,6 +220,16 @@ def build_run(
         0 if state is None else int(state["iteration"]),
         data_schema_version(roots),
     )
+
+
+def _same_loss(cfg: TrainConfig, saved: dict, path: Path) -> None:
+    """A resumed run trains with the loss and batches it started with."""
+    for name in ("rank_weight", "rank_group"):
+        was = saved.get(name, getattr(TrainConfig, name))
+        if getattr(cfg, name) != was:
+            raise ConfigError(
+                name, f"was {was} in {path}; resume with the same value (or train anew)"
+            )
 
 
 def data_schema_version(roots: list[Path]) -> int:

@@ -22,37 +22,43 @@ mkdir -p "$B"
 declare -A N=([k1]=600 [k4]=264 [k16]=83)
 declare -A K=([k1]=1 [k4]=4 [k16]=16)
 models=()
-for p in $ARMS; do
+for p in $ARMS; do  # each protocol's data, models and evaluations before the next one's
   if [ ! -f "$B/$p.collect_s" ]; then
     start=$(date +%s.%N)
     $R collect --objects train --trials $((N[$p] * S)) --workers 2 --seed 11 \
       --branches "${K[$p]}" --out "$B/data_$p" --no-progress > "$B/$p.collect.log" 2>&1
     echo "$(date +%s.%N) - $start" | bc > "$B/$p.collect_s"
   fi
-  models+=("$p")
-  if [ "$RANK" != 0 ] && [ "${K[$p]}" -gt 1 ]; then models+=("${p}_rank"); fi
-done
-for m in "${models[@]}"; do
-  p=${m%_rank}
-  extra=()
-  if [ "$m" != "$p" ]; then extra=(--rank-weight "$RANK"); fi
-  if [ -f "$B/models/$m/checkpoint.pt" ]; then extra+=(--resume); fi
-  [ -f "$B/models/$m/metrics.json" ] || $R train "$B/data_$p" --variant tactile_vision \
-    --preset cpu --iterations 1000 --folds 5 --fold 0 --out "$B/models/$m" --no-progress \
-    "${extra[@]}" > "$B/$m.train.log" 2>&1
-done
-for m in "${models[@]}"; do
-  [ -f "$B/oracle_$m/oracle.json" ] || $R oracle --objects easy hard --starts 1 --actions 20 \
-    --checkpoint "$B/models/$m" --out "$B/oracle_$m" --workers 2 --no-progress \
-    > "$B/$m.oracle.log" 2>&1
-  for s in easy hard; do
-    [ -f "$B/table2_$m/$s/metrics.json" ] || $R evaluate --objects "$s" --policy learned \
-      --checkpoint "$B/models/$m" --trials "$GRASPS" --out "$B/table2_$m/$s" --no-progress \
-      > "$B/$m.$s.log" 2>&1
+  arm=("$p")
+  if [ "$RANK" != 0 ] && [ "${K[$p]}" -gt 1 ]; then arm+=("${p}_rank"); fi
+  for m in "${arm[@]}"; do
+    extra=()
+    if [ "$m" != "$p" ]; then extra=(--rank-weight "$RANK"); fi
+    if [ -f "$B/models/$m/checkpoint.pt" ]; then extra+=(--resume); fi
+    [ -f "$B/models/$m/metrics.json" ] || $R train "$B/data_$p" --variant tactile_vision \
+      --preset cpu --iterations 1000 --folds 5 --fold 0 --out "$B/models/$m" --no-progress \
+      "${extra[@]}" > "$B/$m.train.log" 2>&1
+    [ -f "$B/oracle_$m/oracle.json" ] || $R oracle --objects easy hard --starts 1 \
+      --actions 20 --checkpoint "$B/models/$m" --out "$B/oracle_$m" --workers 2 \
+      --no-progress > "$B/$m.oracle.log" 2>&1
+    for s in easy hard; do
+      [ -f "$B/table2_$m/$s/metrics.json" ] || $R evaluate --objects "$s" --policy learned \
+        --checkpoint "$B/models/$m" --trials "$GRASPS" --out "$B/table2_$m/$s" \
+        --no-progress > "$B/$m.$s.log" 2>&1
+    done
   done
+  models+=("${arm[@]}")
 done
 for s in easy hard; do  # the baseline on the same placements, for the paired differences
   [ -f "$B/table2_cylinder/$s/metrics.json" ] || $R evaluate --objects "$s" --policy cylinder \
     --trials "$GRASPS" --out "$B/table2_cylinder/$s" --no-progress > "$B/cylinder.$s.log" 2>&1
+done
+for m in "${models[@]}"; do  # paired by placement: each model against the baseline and k1
+  for s in easy hard; do
+    $R compare "$B/table2_$m/$s" "$B/table2_cylinder/$s" --json "$B/compare_${m}_cylinder_$s.json"
+    if [ "$m" != k1 ] && [ -d "$B/table2_k1/$s" ]; then
+      $R compare "$B/table2_$m/$s" "$B/table2_k1/$s" --json "$B/compare_${m}_k1_$s.json"
+    fi
+  done
 done
 $R results "$B"

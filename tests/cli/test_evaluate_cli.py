@@ -52,6 +52,9 @@ def test_evaluate_cylinder_writes_table2(tmp_path, capsys):
     episodes = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
     [again] = [json.loads(line) for line in (alone / "episodes.jsonl").read_text().splitlines()]
     assert again == next(e for e in episodes if e["object_name"] == last)
+    capsys.readouterr()
+    assert main(["compare", str(out), str(out)]) == 0  # a real evaluation pairs with itself
+    assert "over 6 paired placements (6 objects): +0.0 points" in capsys.readouterr().out
 
 
 def test_a_policy_acts_in_the_world_its_model_was_trained_in(tiny_model):

@@ -14,6 +14,7 @@ from regrasp import fileio, provenance
 from regrasp.cli import (
     analyze_cmd,
     collect_cmd,
+    compare_cmd,
     crossval_cmd,
     dataset_cmd,
     demo_cmd,
@@ -47,6 +48,7 @@ COMMANDS = (
     plan_bench_cmd,
     report_cmd,
     results_cmd,
+    compare_cmd,
     min_force_cmd,
     record_cmd,
     analyze_cmd,

@@ -1,0 +1,83 @@
+"""Two policies compared on the same placements (``regrasp compare A B``).
+
+``evaluate`` seeds episode t of object o by (seed, o, t): two evaluations with the same
+objects, seed and grasps per object place every object alike, so their episodes pair up one
+to one. The difference of the success rates is the mean of the paired differences (1, 0 or
+-1 per placement); its 95% interval is the normal one of that mean (z = 1.96), which is what
+a claim that one policy beats another needs (a difference of two Wilson intervals is not).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from regrasp.errors import RegraspError
+from regrasp.evaluate.run import CONFIG_FILE
+
+Z_95 = 1.96
+
+
+def _evaluation(folder: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """(config.json, the episodes in order) of an evaluation folder."""
+    episodes_path, config_path = folder / "episodes.jsonl", folder / CONFIG_FILE
+    for path in (episodes_path, config_path):
+        if not path.is_file():
+            raise RegraspError(f"{folder}: not an evaluation folder (no {path.name})")
+    episodes = [json.loads(line) for line in episodes_path.read_text().splitlines() if line]
+    return json.loads(config_path.read_text()), episodes
+
+
+def _keyed(episodes: list[dict[str, Any]]) -> dict[tuple[str, int], bool]:
+    """Each episode's success under (object, its index among that object's episodes)."""
+    seen: dict[str, int] = {}
+    keyed = {}
+    for e in episodes:
+        t = seen.get(e["object_name"], 0)
+        seen[e["object_name"]] = t + 1
+        keyed[(e["object_name"], t)] = bool(e["success"])
+    return keyed
+
+
+def paired_difference(a: Path, b: Path) -> dict[str, Any]:
+    """Success of ``a`` minus success of ``b`` over the placements both ran, with the 95%
+    interval of the paired mean; refused when the evaluations placed objects differently."""
+    (config_a, eps_a), (config_b, eps_b) = _evaluation(a), _evaluation(b)
+    for key in ("seed", "objects", "sim_config"):
+        if config_a.get(key) != config_b.get(key):
+            raise RegraspError(
+                f"{a} and {b} differ in {key} ({config_a.get(key)!r} against "
+                f"{config_b.get(key)!r}): their placements do not pair"
+            )
+    ka, kb = _keyed(eps_a), _keyed(eps_b)
+    both = sorted(set(ka) & set(kb))
+    if not both:
+        raise RegraspError(f"{a} and {b} share no placement")
+    diffs = [int(ka[k]) - int(kb[k]) for k in both]
+    n = len(diffs)
+    mean = sum(diffs) / n
+    var = sum((d - mean) ** 2 for d in diffs) / (n - 1) if n > 1 else float("nan")
+    half = Z_95 * math.sqrt(var / n) if n > 1 else float("nan")
+    return {
+        "a": str(a),
+        "b": str(b),
+        "objects": config_a.get("objects"),
+        "placements": n,
+        "objects_paired": len({k[0] for k in both}),
+        "success_a": sum(ka[k] for k in both) / n,
+        "success_b": sum(kb[k] for k in both) / n,
+        "difference": mean,
+        "low": mean - half,
+        "high": mean + half,
+    }
+
+
+def difference_line(d: dict[str, Any]) -> str:
+    """One line: the two rates, the paired difference in points and its 95% interval."""
+    return (
+        f"{d['objects']}: {d['success_a']:.1%} against {d['success_b']:.1%} over "
+        f"{d['placements']} paired placements ({d['objects_paired']} objects): "
+        f"{100 * d['difference']:+.1f} points [{100 * d['low']:+.1f}, {100 * d['high']:+.1f}]"
+    )

@@ -17,6 +17,7 @@ ARMS=${ARMS:-"k1 k4 k16"}
 RANK=${RANK:-0}
 GRASPS=${GRASPS:-3}
 mkdir -p "$B"
+echo "{\"scale\": $S}" > "$B/budget.json"  # read by tools/budget_figure.py
 # trials per protocol at SCALE 1: 0.396 s, 0.225 s and 0.179 s per labelled regrasp
 # (benchmarks/bench_branching.py) give the same collection time
 declare -A N=([k1]=600 [k4]=264 [k16]=83)

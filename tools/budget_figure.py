@@ -1,0 +1,96 @@
+"""The learning curve of the equal-budget comparison (docs/evaluate.md), from its run folders.
+
+    python tools/budget_figure.py runs/budget runs/budget30 [--out docs/figures/branch_budget.png]
+
+Each folder is one `tools/branch_budget.sh` run (its `budget.json` says the scale: SCALE x 2.3
+minutes of collection on 2 cores). Per model (k1, k4, k16, k16_rank, ...) the figure plots,
+against the collection minutes, the oracle's first-choice regret and within-state ranking
+AUC (means of easy and hard) and Table 2 with the paper's recipe (mean of easy and hard), the
+cylinder baseline's Table 2 as a reference; it prints the same numbers as a Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+MINUTES_PER_SCALE = 2.3  # tools/branch_budget.sh: SCALE 1 sizes each collection to 2.3 min
+SETS = ("easy", "hard")
+
+
+def _mean(values: list[float | None]) -> float | None:
+    kept = [v for v in values if v is not None]
+    return sum(kept) / len(kept) if kept else None
+
+
+def folder_points(folder: Path) -> dict[str, dict]:
+    """Per model of one budget folder: minutes, regret, ranking AUC and Table 2 (means)."""
+    minutes = json.loads((folder / "budget.json").read_text())["scale"] * MINUTES_PER_SCALE
+    points = {}
+    for oracle in sorted(folder.glob("oracle_*/oracle.json")):
+        model = oracle.parent.name.removeprefix("oracle_")
+        sets = json.loads(oracle.read_text())["sets"]
+        table2 = [folder / f"table2_{model}" / s / "metrics.json" for s in SETS]
+        points[model] = {
+            "minutes": minutes,
+            "regret": _mean([sets[s].get("regret") for s in SETS]),
+            "ranking_auc": _mean([sets[s].get("ranking_auc") for s in SETS]),
+            "table2": _mean(
+                [json.loads(p.read_text())["overall"]["set_average"] for p in table2 if p.is_file()]
+            ),
+        }
+    cyl = [folder / "table2_cylinder" / s / "metrics.json" for s in SETS]
+    if all(p.is_file() for p in cyl):
+        avg = _mean([json.loads(p.read_text())["overall"]["set_average"] for p in cyl])
+        points["cylinder"] = {"minutes": minutes, "table2": avg}
+    return points
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folders", nargs="+", type=Path)
+    parser.add_argument("--out", type=Path, default=Path("docs/figures/branch_budget.png"))
+    args = parser.parse_args()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    curves: dict[str, list[dict]] = {}
+    for folder in args.folders:
+        for model, point in folder_points(folder).items():
+            curves.setdefault(model, []).append(point)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    panels = (
+        ("regret", "first-choice regret (points)", 100),
+        ("ranking_auc", "within-state ranking AUC", 1),
+        ("table2", "Table 2, paper's recipe (%)", 100),
+    )
+    print("| model | collection (min) | regret (points) | ranking AUC | Table 2 |")
+    print("|---|---|---|---|---|")
+    for model, points in sorted(curves.items()):
+        points.sort(key=lambda p: p["minutes"])
+        for p in points:
+            cells = [
+                "-" if p.get(k) is None else f"{p[k] * f:.1f}" if f == 100 else f"{p[k]:.2f}"
+                for k, _, f in panels
+            ]
+            print(f"| {model} | {p['minutes']:.1f} | " + " | ".join(cells) + " |")
+        for ax, (key, label, factor) in zip(axes, panels, strict=True):
+            xs = [p["minutes"] for p in points if p.get(key) is not None]
+            ys = [p[key] * factor for p in points if p.get(key) is not None]
+            if xs:
+                style = "k--" if model == "cylinder" else "o-"
+                ax.plot(xs, ys, style, label=model)
+                ax.set_xlabel("collection on 2 cores (min)")
+                ax.set_ylabel(label)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.out, dpi=110)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

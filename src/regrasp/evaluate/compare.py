@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from regrasp import fields as F
 from regrasp.errors import RegraspError
 from regrasp.evaluate.run import CONFIG_FILE
 
@@ -35,9 +36,9 @@ def _keyed(episodes: list[dict[str, Any]]) -> dict[tuple[str, int], bool]:
     seen: dict[str, int] = {}
     keyed = {}
     for e in episodes:
-        t = seen.get(e["object_name"], 0)
-        seen[e["object_name"]] = t + 1
-        keyed[(e["object_name"], t)] = bool(e["success"])
+        t = seen.get(e[F.OBJECT_NAME], 0)
+        seen[e[F.OBJECT_NAME]] = t + 1
+        keyed[(e[F.OBJECT_NAME], t)] = bool(e["success"])
     return keyed
 
 

@@ -9,6 +9,9 @@
 # `make .venv/.installed`:
 #   SCALE=1 RUNS=runs/budget bash tools/branch_budget.sh
 #   SCALE=13 ARMS="k16 k1" RANK=1 GRASPS=5 RUNS=runs/budget30 bash tools/branch_budget.sh
+# ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round with --branches 16
+# (ONPOLICY_TRIALS states, 160 by default: about 8 minutes), a model trained on M's data and
+# it, and that model's evaluations.
 set -euo pipefail
 R=.venv/bin/regrasp
 B=${RUNS:-runs/budget}
@@ -50,6 +53,26 @@ for p in $ARMS; do  # each protocol's data, models and evaluations before the ne
   done
   models+=("${arm[@]}")
 done
+if [ -n "${ONPOLICY:-}" ]; then  # an on-policy round: the states model ONPOLICY's policy reaches
+  o=${ONPOLICY}_onpolicy
+  $R collect --objects train --trials "${ONPOLICY_TRIALS:-160}" --workers 2 --seed 12 \
+    --branches 16 --policy "$B/models/$ONPOLICY" --out "$B/data_$o" --no-progress \
+    > "$B/$o.collect.log" 2>&1
+  extra=()
+  if [ -f "$B/models/$o/checkpoint.pt" ]; then extra+=(--resume); fi
+  [ -f "$B/models/$o/metrics.json" ] || $R train "$B/data_${ONPOLICY%_rank}" "$B/data_$o" \
+    --variant tactile_vision --preset cpu --iterations 1000 --folds 5 --fold 0 \
+    --out "$B/models/$o" --no-progress "${extra[@]}" > "$B/$o.train.log" 2>&1
+  [ -f "$B/oracle_$o/oracle.json" ] || $R oracle --objects easy hard --starts 1 --actions 20 \
+    --checkpoint "$B/models/$o" --out "$B/oracle_$o" --workers 2 --no-progress \
+    > "$B/$o.oracle.log" 2>&1
+  for s in easy hard; do
+    [ -f "$B/table2_$o/$s/metrics.json" ] || $R evaluate --objects "$s" --policy learned \
+      --checkpoint "$B/models/$o" --trials "$GRASPS" --out "$B/table2_$o/$s" --no-progress \
+      > "$B/$o.$s.log" 2>&1
+  done
+  models+=("$o")
+fi
 for s in easy hard; do  # the baseline on the same placements, for the paired differences
   [ -f "$B/table2_cylinder/$s/metrics.json" ] || $R evaluate --objects "$s" --policy cylinder \
     --trials "$GRASPS" --out "$B/table2_cylinder/$s" --no-progress > "$B/cylinder.$s.log" 2>&1

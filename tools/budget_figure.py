@@ -2,8 +2,9 @@
 
     python tools/budget_figure.py runs/budget runs/budget30 [--out docs/figures/branch_budget.png]
 
-Each folder is one `tools/branch_budget.sh` run (its `budget.json` says the scale: SCALE x 2.3
-minutes of collection on 2 cores). Per model (k1, k4, k16, k16_rank, ...) the figure plots,
+Each folder is one `tools/branch_budget.sh` run; its `budget.json` says the scale (SCALE x 2.3
+minutes of collection on 2 cores). A .json file instead holds points recorded from a run whose
+folder is gone, as --json writes them. Per model (k1, k4, k16, k16_rank, ...) the figure plots,
 against the collection minutes, the oracle's first-choice regret and within-state ranking
 AUC (means of easy and hard) and Table 2 with the paper's recipe (mean of easy and hard), the
 cylinder baseline's Table 2 as a reference; it prints the same numbers as a Markdown table.
@@ -51,6 +52,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("docs/figures/branch_budget.png"))
+    parser.add_argument("--json", type=Path, default=None, help="write the points here too")
     args = parser.parse_args()
     import matplotlib
 
@@ -59,8 +61,14 @@ def main() -> None:
 
     curves: dict[str, list[dict]] = {}
     for folder in args.folders:
+        if folder.suffix == ".json":  # {model: [points]}, as --json writes them
+            for model, points in json.loads(folder.read_text()).items():
+                curves.setdefault(model, []).extend(points)
+            continue
         for model, point in folder_points(folder).items():
             curves.setdefault(model, []).append(point)
+    if args.json is not None:
+        args.json.write_text(json.dumps(curves, indent=2))
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
     panels = (
         ("regret", "first-choice regret (points)", 100),
@@ -80,9 +88,10 @@ def main() -> None:
         for ax, (key, label, factor) in zip(axes, panels, strict=True):
             xs = [p["minutes"] for p in points if p.get(key) is not None]
             ys = [p[key] * factor for p in points if p.get(key) is not None]
-            if xs:
-                style = "k--" if model == "cylinder" else "o-"
-                ax.plot(xs, ys, style, label=model)
+            if xs and model == "cylinder":  # the baseline learns nothing: its level
+                ax.axhline(ys[-1], color="k", linestyle="--", label="cylinder")
+            elif xs:
+                ax.plot(xs, ys, "o-", label=model)
                 ax.set_xlabel("collection on 2 cores (min)")
                 ax.set_ylabel(label)
     axes[0].legend(fontsize=8)

@@ -95,6 +95,7 @@ def main() -> None:
                 ax.set_xlabel("collection on 2 cores (min)")
                 ax.set_ylabel(label)
     axes[0].legend(fontsize=8)
+    axes[2].legend(fontsize=8)
     fig.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110)

@@ -4,9 +4,10 @@
 
 Each folder is one `tools/branch_budget.sh` run; its `budget.json` says the scale (SCALE x 2.3
 minutes of collection on 2 cores). A .json file instead holds points recorded from a run whose
-folder is gone, as --json writes them. Per model (k1, k4, k16, k16_rank, ...) the figure plots,
-against the collection minutes, the oracle's first-choice regret and within-state ranking
-AUC (means of easy and hard) and Table 2 with the paper's recipe (mean of easy and hard), the
+folder is gone, as --json writes them. Per model (k1, k4, k16, k16_rank, k16_onpolicy, whose
+minutes include the on-policy round's own collection) the figure plots, against the minutes,
+the oracle's first-choice regret and within-state ranking AUC (means of easy and hard) and
+Table 2 with the paper's recipe (mean of easy and hard), the
 cylinder baseline's Table 2 as a reference; it prints the same numbers as a Markdown table.
 """
 
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 MINUTES_PER_SCALE = 2.3  # tools/branch_budget.sh: SCALE 1 sizes each collection to 2.3 min
@@ -33,8 +35,12 @@ def folder_points(folder: Path) -> dict[str, dict]:
         model = oracle.parent.name.removeprefix("oracle_")
         sets = json.loads(oracle.read_text())["sets"]
         table2 = [folder / f"table2_{model}" / s / "metrics.json" for s in SETS]
+        extra_min = 0.0  # an on-policy round's own collection, from its log ("... in N s")
+        log = folder / f"{model}.collect.log"
+        if model.endswith("_onpolicy") and log.is_file():
+            extra_min = float(re.search(r" in (\d+) s", log.read_text()).group(1)) / 60
         points[model] = {
-            "minutes": minutes,
+            "minutes": minutes + extra_min,
             "regret": _mean([sets[s].get("regret") for s in SETS]),
             "ranking_auc": _mean([sets[s].get("ranking_auc") for s in SETS]),
             "table2": _mean(

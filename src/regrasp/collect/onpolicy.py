@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from regrasp import fields as F
 from regrasp.collect.protocol import (
     CollectConfig,
     TrialResult,
     _regrasp_trial,
     _state,
+    mark_branch,
     sample_action,
 )
 from regrasp.sim.episode import approach, place_object, regrasp
@@ -52,13 +52,7 @@ def run_policy_branched_trial(
         result = _regrasp_trial(
             world, trial_id, cfg, name, None, s_grasp, force0, motion, force1, release
         )
-        for example in result.examples:
-            example[F.BRANCH] = k
-        result.examples[0][F.STATE_KEY] = (trial_id, "grasp")
-        result.examples[2][F.STATE_KEY] = (trial_id, "release")
-        release = {
-            key: result.examples[2][key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)
-        }
+        release = mark_branch(result, trial_id, k)
         results.append(result)
     return results
 

@@ -252,11 +252,18 @@ def run_branched_trial(
         result = _regrasp_trial(
             world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1, release
         )
-        for example in result.examples:
-            example[F.BRANCH] = k
-        result.examples[0][F.STATE_KEY] = (trial_id, "grasp")  # stored once per state
-        result.examples[2][F.STATE_KEY] = (trial_id, "release")
-        release = result.examples[2]
-        release = {key: release[key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)}
+        release = mark_branch(result, trial_id, k)
         results.append(result)
     return results
+
+
+def mark_branch(result: TrialResult, trial_id: int, k: int) -> dict:
+    """Mark ``result``'s examples as branch ``k`` of trial ``trial_id``'s state (its grasp and
+    release examples share that state's images, stored once); returns the release state,
+    which every later branch of the state opens to."""
+    for example in result.examples:
+        example[F.BRANCH] = k
+    result.examples[0][F.STATE_KEY] = (trial_id, "grasp")
+    result.examples[2][F.STATE_KEY] = (trial_id, "release")
+    release = result.examples[2]
+    return {key: release[key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)}

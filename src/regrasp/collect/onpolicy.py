@@ -17,12 +17,11 @@ import numpy as np
 from regrasp.collect.protocol import (
     CollectConfig,
     TrialResult,
-    _regrasp_trial,
     _state,
-    mark_branch,
-    sample_action,
+    place_trial_object,
+    run_branches,
 )
-from regrasp.sim.episode import approach, place_object, regrasp
+from regrasp.sim.episode import approach, regrasp
 from regrasp.sim.world import World
 
 
@@ -31,30 +30,23 @@ def run_policy_branched_trial(
 ) -> list[TrialResult]:
     """Trial ``trial_id``: the state ``policy`` reaches, then ``cfg.branches`` regrasps of it
     (branch 0 the policy's choice, the others random), each with its three examples."""
-    rng = np.random.default_rng([cfg.seed, trial_id])
-    names = world.objects.names()
-    name = names[int(rng.integers(len(names)))]
-    world.set_gel(trial_id % cfg.trial.gels)
-    place_object(world, name, rng)
+    rng, name = place_trial_object(world, trial_id, cfg)
     depth = 1 + int(rng.integers(cfg.on_policy.max_depth + 1))
     obs, chosen = _reach(world, policy, depth, rng)
     force0 = float(world.force_command_n)
-    s_grasp = _state(obs, force0)
-    saved = world.get_state()
-    results, release = [], None
-    for k in range(cfg.branches):
-        if k > 0:
-            world.reset_to(saved)
-            rng = np.random.default_rng([cfg.seed, trial_id, k])
-        motion, force1 = sample_action(rng, world.config, world.commanded_pose())
-        if k == 0 and rng.random() >= cfg.on_policy.exploration:
-            motion, force1 = _regrasp_of(chosen or policy.act(obs, rng), force0)
-        result = _regrasp_trial(
-            world, trial_id, cfg, name, None, s_grasp, force0, motion, force1, release
-        )
-        release = mark_branch(result, trial_id, k)
-        results.append(result)
-    return results
+
+    def first(rng, motion, force1):  # the policy's choice, except in a fraction of states
+        if rng.random() < cfg.on_policy.exploration:
+            return motion, force1
+        return _regrasp_of(chosen or policy.act(obs, rng), force0)
+
+    state = (rng, name, None, force0, _state(obs, force0))
+    return run_branches(world, trial_id, cfg, cfg.branches, state, first)
+
+
+def _start(world: World, policy, rng: np.random.Generator) -> None:
+    """The policy's start pose from a fresh look, approached with open fingers."""
+    approach(world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng))
 
 
 def _reach(world: World, policy, closes: int, rng: np.random.Generator):
@@ -62,7 +54,7 @@ def _reach(world: World, policy, closes: int, rng: np.random.Generator):
     or until the action it picks would lift. Returns (the observation of the state reached,
     that lifting action or None)."""
     policy.reset()
-    approach(world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng))
+    _start(world, policy, rng)
     done, refits = 0, 0
     while True:
         obs = world.observe()
@@ -72,9 +64,7 @@ def _reach(world: World, policy, closes: int, rng: np.random.Generator):
         if action.refit and refits == 0:  # one fresh look, as an evaluation episode allows
             refits += 1
             world.open()
-            approach(
-                world, policy.start(world.scene_point_cloud(), world.front_camera_pose()[0], rng)
-            )
+            _start(world, policy, rng)
             continue
         if done > 0 and (action.lift or action.keep_grasp or action.refit):
             return obs, action  # the state the policy would end its episode from

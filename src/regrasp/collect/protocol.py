@@ -150,15 +150,22 @@ def _example(state: dict, kind: str, motion: np.ndarray, force_after: float, **m
     }
 
 
-def _first_grasp(world: World, trial_id: int, cfg: CollectConfig, depth: bool = False):
-    """Steps 1-5: the object, its placement, the first grasp closed and observed. Returns
-    (the trial's random stream, object name, fitted cylinder, first force, the grasp's state,
-    the observation)."""
+def place_trial_object(world: World, trial_id: int, cfg: CollectConfig):
+    """Steps 1-2: trial ``trial_id``'s random stream, its object (returned by name), its gel
+    and the object's placement."""
     rng = np.random.default_rng([cfg.seed, trial_id])
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
     world.set_gel(trial_id % cfg.trial.gels)
     place_object(world, name, rng)
+    return rng, name
+
+
+def _first_grasp(world: World, trial_id: int, cfg: CollectConfig, depth: bool = False):
+    """Steps 1-5: the object, its placement, the first grasp closed and observed. Returns
+    (the trial's random stream, object name, fitted cylinder, first force, the grasp's state,
+    the observation)."""
+    rng, name = place_trial_object(world, trial_id, cfg)
     cyl = approach_first_grasp(world, rng)
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
@@ -242,6 +249,18 @@ def run_branched_trial(
     if isinstance(branches, bool) or not isinstance(branches, int) or branches < 1:
         raise ConfigError("branches", f"must be a whole number of at least 1, got {branches!r}")
     rng, name, cyl, force0, s_grasp, _ = _first_grasp(world, trial_id, cfg)
+    return run_branches(world, trial_id, cfg, branches, (rng, name, cyl, force0, s_grasp))
+
+
+def run_branches(
+    world: World, trial_id: int, cfg: CollectConfig, branches: int, state: tuple, first=None
+) -> list[TrialResult]:
+    """``branches`` regrasps of the closed grasp the world holds now, each from its exact
+    saved state to its outcome. ``state``: (the trial's random stream, object name, fitted
+    cylinder, grasp force, the grasp's state); branch 0 draws from that stream, branch k > 0
+    from ``default_rng([seed, trial_id, k])``. ``first(rng, motion, force)`` may replace
+    branch 0's random regrasp (an on-policy round's own choice)."""
+    rng, name, cyl, force0, s_grasp = state
     saved = world.get_state()
     results, release = [], None
     for k in range(branches):
@@ -249,15 +268,17 @@ def run_branched_trial(
             world.reset_to(saved)
             rng = np.random.default_rng([cfg.seed, trial_id, k])
         motion, force1 = sample_action(rng, world.config, world.commanded_pose())
+        if k == 0 and first is not None:
+            motion, force1 = first(rng, motion, force1)
         result = _regrasp_trial(
             world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1, release
         )
-        release = mark_branch(result, trial_id, k)
+        release = _mark_branch(result, trial_id, k)
         results.append(result)
     return results
 
 
-def mark_branch(result: TrialResult, trial_id: int, k: int) -> dict:
+def _mark_branch(result: TrialResult, trial_id: int, k: int) -> dict:
     """Mark ``result``'s examples as branch ``k`` of trial ``trial_id``'s state (its grasp and
     release examples share that state's images, stored once); returns the release state,
     which every later branch of the state opens to."""

@@ -219,8 +219,7 @@ def _sampler(run: Run, end: int) -> tuple[torch.utils.data.Sampler, np.ndarray |
     if cfg.rank_weight == 0:
         batches = IterationBatches(n, cfg.batch_size, cfg.seed, run.start, end, run.rank, run.world)
         return batches, None
-    groups = state_groups(run.splits["train"])
-    check_groups(groups, cfg.rank_group, cfg.batch_size)
+    groups = state_groups(run.splits["train"])  # checked by train() before anything was written
     batches = StateBatches(
         groups, cfg.batch_size, cfg.rank_group, cfg.seed, run.start, end, run.rank, run.world
     )

@@ -86,6 +86,31 @@ def test_branches_out_of_range_and_depth_without_policy_are_refused(tmp_path, ca
     assert "--max-depth needs --policy and --branches K >= 2" in capsys.readouterr().err
     with pytest.raises(ConfigError, match="max_depth"):
         OnPolicyConfig(max_depth=11)
+    assert main([*base, "--branches", "2", "--force-sweep", "2"]) == 2
+    assert "--force-sweep must be a whole number in [0, branches - 1 = 1]" in (
+        capsys.readouterr().err
+    )
+    assert not any(tmp_path.iterdir())  # refused before anything is written
+
+
+def test_a_force_sweep_regrasps_in_place_across_the_force_range(world):
+    """The last S branches regrasp in place, one force in each of S equal intervals of the
+    paper's range; the branches before them are those of a collection without the sweep."""
+    from regrasp.collect.protocol import run_branched_trial
+
+    plain = CollectConfig(objects=str(TEST_OBJECTS), seed=3, branches=4)
+    swept = CollectConfig(objects=str(TEST_OBJECTS), seed=3, branches=4, force_sweep=2)
+    a = [r.examples[0] for r in run_branched_trial(world, 0, plain, 4)]
+    b = [r.examples[0] for r in run_branched_trial(world, 0, swept, 4)]
+    for x, y in zip(a[:2], b[:2], strict=True):  # the random branches, unchanged
+        assert np.array_equal(x[F.ACTION], y[F.ACTION]) and x[F.LABEL_SIM] == y[F.LABEL_SIM]
+    low, high = world.config.action_ranges().force_range_n
+    middle = (low + high) / 2
+    assert np.any(a[2][F.ACTION][:4] != 0)  # without the sweep: random motions there
+    for g, (lo, hi) in zip(b[2:], [(low, middle), (middle, high)], strict=True):
+        assert np.array_equal(g[F.ACTION][:4], np.zeros(4))  # in place
+        assert lo <= g[F.FORCE_AFTER] <= hi
+    assert "force_sweep" not in plain.to_dict() and swept.to_dict()["force_sweep"] == 2
 
 
 class ScriptedPolicy:
@@ -145,7 +170,7 @@ def test_an_on_policy_round_with_branches(tmp_path, capsys, tiny_model):
     meta = json.loads((out / "collection.json").read_text())["collect_config"]
     assert meta["branches"] == 2 and meta["on_policy"]["max_depth"] == 1
     assert main(["dataset", "info", str(out)]) == 0
-    assert "1 states, 2 labelled regrasps" in capsys.readouterr().out
+    assert "1 state, 2 labelled regrasps" in capsys.readouterr().out
 
 
 def test_a_checkpoint_records_its_datas_schema(branched, tiny_model):

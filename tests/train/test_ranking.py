@@ -1,9 +1,11 @@
 """The within-state ranking term: its loss and AUC by hand, state-grouped batches (every
 example once an epoch, a state's branches together, resumable, split across DDP ranks), and
-training with it (refused without branches, resumed exactly, the paper's path unchanged)."""
+training with it (refused without branches, resumed exactly, the paper's path unchanged), and
+its column in the cross-validation table."""
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 
@@ -15,6 +17,7 @@ from regrasp.data.dataset import GraspDataset
 from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import load_checkpoint
 from regrasp.train.config import TRAIN_PRESETS, TrainConfig
+from regrasp.train.crossval import crossval
 from regrasp.train.loop import train
 from regrasp.train.ranking import (
     StateBatches,
@@ -138,3 +141,36 @@ def test_training_with_the_ranking_term_resumes_exactly(branched_dataset, tmp_pa
     saved = load_checkpoint(tmp_path / "a")["train_config"]
     assert saved["rank_weight"] == 1.0 and saved["rank_group"] == 2
     assert math.isnan(paper["val_within_state_auc"]) or paper["val_within_state_pairs"] > 0
+
+
+def _finished_folds(out, variant, within):
+    """Fold runs already finished (crossval reads their metrics.json back, trains nothing)."""
+    for fold, w in enumerate(within):
+        metrics = {"chance": 0.6, "val_accuracy": 0.7 + fold / 100, "val_auc": 0.8}
+        metrics |= {"ece_after": 0.05} | ({} if w is None else {"val_within_state_auc": w})
+        (out / variant / f"fold{fold}").mkdir(parents=True)
+        (out / variant / f"fold{fold}" / "metrics.json").write_text(json.dumps(metrics))
+
+
+def test_crossval_reports_the_within_state_auc_on_branched_data(branched_dataset, tmp_path):
+    out = tmp_path / "cv"
+    _finished_folds(out, "tactile_vision", [0.7, float("nan"), 0.8])  # a fold without pairs
+    result = crossval(branched_dataset, out, "tiny", CFG, folds=3, variants=("tactile_vision",))
+    row = result["rows"][1]
+    assert row["model"] == "tactile_vision"
+    assert row["within_state_auc"] == pytest.approx(0.75)  # the folds that have pairs
+    assert math.isnan(result["rows"][0]["within_state_auc"])  # chance has none
+    table = (out / "table1.md").read_text()
+    assert "| within-state AUC |" in table and "| 0.750 |" in table
+    header, chance, line = (out / "table1.csv").read_text().splitlines()
+    assert header.split(",")[5] == "within_state_auc" and chance.split(",")[5] == "nan"
+    assert line.split(",")[5] == "0.7500"
+
+
+def test_crossval_without_branches_keeps_table_1s_columns(small_dataset, tmp_path):
+    out = tmp_path / "cv"
+    _finished_folds(out, "vision", [None, None])
+    result = crossval(small_dataset, out, "tiny", CFG, folds=2, variants=("vision",))
+    assert math.isnan(result["rows"][1]["within_state_auc"])
+    table = (out / "table1.md").read_text()
+    assert "within-state" not in table and table.count("|---") == 5

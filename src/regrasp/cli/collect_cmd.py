@@ -52,6 +52,13 @@ def add_parser(sub) -> None:
         "the policy reaches, branch 0 its own choice",
     )
     p.add_argument(
+        "--force-sweep",
+        type=int,
+        default=0,
+        help="with --branches K: the last S of a state's branches regrasp in place at forces "
+        "spread over the paper's range (stratified), as the planner's force candidates (0)",
+    )
+    p.add_argument(
         "--max-depth",
         type=int,
         default=None,
@@ -104,6 +111,7 @@ def run(args) -> int:
         shard_trials=args.shard_trials,
         on_policy=on_policy,
         branches=args.branches,
+        force_sweep=args.force_sweep,
     )
     check_collect(args.trials, cfg, args.workers, args.backend, args.address, factory is not None)
     claim(args, "collection")

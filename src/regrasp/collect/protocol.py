@@ -83,6 +83,10 @@ class CollectConfig:
     # Counterfactual branches: K random regrasps run from each trial's saved first grasp
     # (run_branched_trial); 1: the paper's protocol, its data byte for byte.
     branches: int = 1
+    # Of the K branches, the last S regrasp in place (zero motion) at forces stratified over
+    # the paper's force range (branch K - S + j: uniform in the j-th of S equal intervals), as
+    # the planner's zero-motion force candidates: each state's force threshold is in the data.
+    force_sweep: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
@@ -92,11 +96,18 @@ class CollectConfig:
         b = self.branches
         if isinstance(b, bool) or not isinstance(b, int) or not 1 <= b <= 256:
             raise ConfigError("branches", f"must be a whole number in [1, 256], got {b!r}")
+        f = self.force_sweep
+        if isinstance(f, bool) or not isinstance(f, int) or not 0 <= f < b:
+            raise ConfigError(
+                "force_sweep", f"must be a whole number in [0, branches - 1 = {b - 1}], got {f!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         if self.on_policy is None:  # random-regrasp datasets read as before on-policy existed
             del d["on_policy"]
+        if self.force_sweep == 0:  # datasets without force sweeps read as before they existed
+            del d["force_sweep"]
         if self.branches == 1:  # the paper's protocol: its metadata as before branches existed
             del d["branches"]
             if self.on_policy is not None:  # the paper's on-policy round has no depth
@@ -129,6 +140,14 @@ def sample_action(
     motion = cfg.workspace.clip_motion(commanded_pose, motion)
     force = rng.uniform(*r.force_range_n)
     return motion, force
+
+
+def swept_force(rng: np.random.Generator, cfg: SimConfig, j: int, sweep: int) -> float:
+    """Force [N] of the ``j``-th of ``sweep`` in-place regrasps: uniform in the ``j``-th of
+    ``sweep`` equal intervals of the paper's force range (stratified: the sweep covers it)."""
+    low, high = cfg.action_ranges().force_range_n
+    width = (high - low) / sweep
+    return low + width * (j + rng.uniform())
 
 
 def _state(obs: dict, force_before: float) -> dict[str, Any]:
@@ -259,8 +278,12 @@ def run_branches(
     saved state to its outcome. ``state``: (the trial's random stream, object name, fitted
     cylinder, grasp force, the grasp's state); branch 0 draws from that stream, branch k > 0
     from ``default_rng([seed, trial_id, k])``. ``first(rng, motion, force)`` may replace
-    branch 0's random regrasp (an on-policy round's own choice)."""
+    branch 0's random regrasp (an on-policy round's own choice). The last ``cfg.force_sweep``
+    branches regrasp in place at swept forces (``swept_force``)."""
     rng, name, cyl, force0, s_grasp = state
+    sweep_from = branches - cfg.force_sweep
+    if sweep_from < 1:
+        raise ConfigError("force_sweep", f"{cfg.force_sweep} needs more than {branches} branches")
     saved = world.get_state()
     results, release = [], None
     for k in range(branches):
@@ -270,6 +293,9 @@ def run_branches(
         motion, force1 = sample_action(rng, world.config, world.commanded_pose())
         if k == 0 and first is not None:
             motion, force1 = first(rng, motion, force1)
+        if k >= sweep_from:
+            motion = np.zeros(4)
+            force1 = swept_force(rng, world.config, k - sweep_from, cfg.force_sweep)
         result = _regrasp_trial(
             world, trial_id, cfg, name, cyl, s_grasp, force0, motion, force1, release
         )

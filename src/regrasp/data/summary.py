@@ -126,7 +126,8 @@ def format_summary(s: dict[str, Any]) -> str:
     if s.get("branches", s["trials"]) != s["trials"]:
         lines.insert(
             1,
-            f"{s['trials']} states, {s['branches']} labelled regrasps "
+            f"{s['trials']} state{'' if s['trials'] == 1 else 's'}, {s['branches']} "
+            "labelled regrasps "
             f"({s['branches'] / s['trials']:.1f} branches per state; success and "
             "agreement below are of the regrasps)",
         )

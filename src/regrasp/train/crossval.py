@@ -3,6 +3,8 @@
 For each variant and fold a model is trained on the other folds' objects and evaluated on the
 held-out objects: accuracy mean +- standard error over folds, ROC-AUC and ECE, and the chance
 row (the majority-class rate of each test fold). The paper's real-robot numbers stand beside.
+On data with branches (``collect --branches K``) the table adds the within-state AUC: the
+share of the held-out states' (held, dropped) branch pairs each model orders right.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from regrasp.model.config import NO_ACTION_VARIANTS
 from regrasp.train.config import TrainConfig
 from regrasp.train.loop import train
 
+ROW_KEYS = ("model", "accuracy_mean", "accuracy_se", "auc", "ece_after", "within_state_auc")
 DEFAULT_VARIANTS = ("vision", "tactile", "tactile_vision", "tactile_vision_no_action")
 # Table 1 of Calandra et al. 2018: real robot, 3 folds by object, mean +- standard error (%).
 PAPER_TABLE1 = {
@@ -85,10 +88,7 @@ def crossval(
             "lr": cfg.lr,
         },
         "wall_s": time.perf_counter() - start,
-        "rows": [
-            dict(zip(("model", "accuracy_mean", "accuracy_se", "auc", "ece_after"), r, strict=True))
-            for r in rows
-        ],
+        "rows": [dict(zip(ROW_KEYS, r, strict=True)) for r in rows],
         "runs": runs,
         "paper": paper,
     }
@@ -118,14 +118,18 @@ def _fold_run(
 
 
 def _table_rows(runs: dict[str, list[dict]], variants: tuple[str, ...]) -> list[tuple]:
-    """Table 1's rows: chance, then per variant (accuracy mean, standard error, AUC, ECE)."""
+    """Table 1's rows: chance, then per variant (accuracy mean, standard error, AUC, ECE,
+    within-state AUC: NaN where no fold has branch pairs)."""
+    nan = float("nan")
     chance = [r["chance"] for r in runs[variants[0]]]
-    rows = [("chance", *_mean_se([100 * c for c in chance]), float("nan"), float("nan"))]
+    rows = [("chance", *_mean_se([100 * c for c in chance]), nan, nan, nan)]
     for variant in variants:
         acc = _mean_se([100 * r["val_accuracy"] for r in runs[variant]])
         auc = float(np.nanmean([r["val_auc"] for r in runs[variant]]))
         ece = float(np.mean([r["ece_after"] for r in runs[variant]]))
-        rows.append((variant, *acc, auc, ece))
+        within = [r.get("val_within_state_auc", nan) for r in runs[variant]]
+        within = [w for w in within if not math.isnan(w)]
+        rows.append((variant, *acc, auc, ece, float(np.mean(within)) if within else nan))
     return rows
 
 
@@ -136,23 +140,28 @@ def _paper(model: str, paper: dict) -> str:
     return f"{m:.2f}% ± {se:.2f}%"
 
 
+def _cell(value: float) -> str:
+    return "-" if math.isnan(value) else f"{value:.3f}"
+
+
 def table_markdown(rows: list[tuple], result: dict) -> str:
+    branched = any(not math.isnan(r[5]) for r in rows)
+    extra = ("within-state AUC | ", "---|") if branched else ("", "")
     lines = [
         f"Table 1, reproduced: {result['folds']}-fold cross-validation by object on "
         f"`{result['data']}` with the `{result['preset']}` preset "
         f"({result['train_config']['iterations']} iterations of batch "
         f"{result['train_config']['batch_size']}).",
         "",
-        "| Model | Accuracy (mean ± std. err.), ours | ROC-AUC | ECE after Platt | "
+        f"| Model | Accuracy (mean ± std. err.), ours | ROC-AUC | ECE after Platt | {extra[0]}"
         "Paper (real robot, Calandra et al. 2018) |",
-        "|---|---|---|---|---|",
+        f"|---|---|---|---|{extra[1]}---|",
     ]
-    for model, mean, se, auc, ece in rows:
-        auc_s = "-" if math.isnan(auc) else f"{auc:.3f}"
-        ece_s = "-" if math.isnan(ece) else f"{ece:.3f}"
+    for model, mean, se, auc, ece, within in rows:
+        within_s = f"{_cell(within)} | " if branched else ""
         lines.append(
-            f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {auc_s} | "
-            f"{ece_s} | {_paper(model, result['paper'])} |"
+            f"| {LABELS.get(model, model)} | {mean:.2f}% ± {se:.2f}% | {_cell(auc)} | "
+            f"{_cell(ece)} | {within_s}{_paper(model, result['paper'])} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -167,11 +176,13 @@ def table_csv(rows: list[tuple], paper: dict) -> str:
             "accuracy_se_pct",
             "auc",
             "ece_after",
+            "within_state_auc",
             "paper_accuracy_mean_pct",
             "paper_accuracy_se_pct",
         ]
     )
-    for model, mean, se, auc, ece in rows:
+    for model, mean, se, auc, ece, within in rows:
         ref = paper.get(model, (float("nan"), float("nan")))
-        w.writerow([model, f"{mean:.4f}", f"{se:.4f}", f"{auc:.4f}", f"{ece:.4f}", *ref])
+        cells = [f"{v:.4f}" for v in (mean, se, auc, ece, within)]
+        w.writerow([model, *cells, *ref])
     return buf.getvalue()

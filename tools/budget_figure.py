@@ -9,6 +9,9 @@ minutes include the on-policy round's own collection) the figure plots, against 
 the oracle's first-choice regret and within-state ranking AUC (means of easy and hard) and
 Table 2 with the paper's recipe (mean of easy and hard), the
 cylinder baseline's Table 2 as a reference; it prints the same numbers as a Markdown table.
+A folder with a `timing.json` is one `tools/onpolicy_rounds.sh` run instead: one point per
+round's model (curve "onpolicy_rounds"), its minutes the collections up to that round, and
+the baseline on its placements (dotted line "cylinder_rounds").
 """
 
 from __future__ import annotations
@@ -27,30 +30,54 @@ def _mean(values: list[float | None]) -> float | None:
     return sum(kept) / len(kept) if kept else None
 
 
+def _table2(folder: Path, model: str) -> float | None:
+    paths = [folder / f"table2_{model}" / s / "metrics.json" for s in SETS]
+    return _mean(
+        [json.loads(p.read_text())["overall"]["set_average"] for p in paths if p.is_file()]
+    )
+
+
+def _replay(oracle: Path) -> dict[str, float | None]:
+    """The oracle's first-choice regret and within-state ranking AUC, means of the sets."""
+    sets = json.loads(oracle.read_text())["sets"]
+    return {k: _mean([sets[s].get(k) for s in SETS]) for k in ("regret", "ranking_auc")}
+
+
+def rounds_points(folder: Path) -> dict[str, list[dict]]:
+    """One tools/onpolicy_rounds.sh folder: per round r, the minutes of collection up to it
+    and Table 2 of model r (its oracle's regret and AUC where replayed), and the baseline."""
+    timing = json.loads((folder / "timing.json").read_text())
+    points, seconds, r = [], 0.0, 0
+    while f"collect_r{r}" in timing:
+        seconds += timing[f"collect_r{r}"]
+        point = {"minutes": seconds / 60, "table2": _table2(folder, f"r{r}")}
+        oracle = folder / f"oracle_r{r}" / "oracle.json"
+        if oracle.is_file():
+            point.update(_replay(oracle))
+        points.append(point)
+        r += 1
+    curves = {"onpolicy_rounds": points}
+    cylinder = _table2(folder, "cylinder")
+    if cylinder is not None:
+        curves["cylinder_rounds"] = [{"minutes": seconds / 60, "table2": cylinder}]
+    return curves
+
+
 def folder_points(folder: Path) -> dict[str, dict]:
     """Per model of one budget folder: minutes, regret, ranking AUC and Table 2 (means)."""
     minutes = json.loads((folder / "budget.json").read_text())["scale"] * MINUTES_PER_SCALE
     points = {}
     for oracle in sorted(folder.glob("oracle_*/oracle.json")):
         model = oracle.parent.name.removeprefix("oracle_")
-        sets = json.loads(oracle.read_text())["sets"]
-        table2 = [folder / f"table2_{model}" / s / "metrics.json" for s in SETS]
         extra_min = 0.0  # an on-policy round's own collection, from its log ("... in N s")
         log = folder / f"{model}.collect.log"
         if model.endswith("_onpolicy") and log.is_file():
             extra_min = float(re.search(r" in (\d+) s", log.read_text()).group(1)) / 60
-        points[model] = {
-            "minutes": minutes + extra_min,
-            "regret": _mean([sets[s].get("regret") for s in SETS]),
-            "ranking_auc": _mean([sets[s].get("ranking_auc") for s in SETS]),
-            "table2": _mean(
-                [json.loads(p.read_text())["overall"]["set_average"] for p in table2 if p.is_file()]
-            ),
-        }
-    cyl = [folder / "table2_cylinder" / s / "metrics.json" for s in SETS]
-    if all(p.is_file() for p in cyl):
-        avg = _mean([json.loads(p.read_text())["overall"]["set_average"] for p in cyl])
-        points["cylinder"] = {"minutes": minutes, "table2": avg}
+        points[model] = {"minutes": minutes + extra_min, "table2": _table2(folder, model)}
+        points[model].update(_replay(oracle))
+    cylinder = _table2(folder, "cylinder")
+    if cylinder is not None:
+        points["cylinder"] = {"minutes": minutes, "table2": cylinder}
     return points
 
 
@@ -69,6 +96,10 @@ def main() -> None:
     for folder in args.folders:
         if folder.suffix == ".json":  # {model: [points]}, as --json writes them
             for model, points in json.loads(folder.read_text()).items():
+                curves.setdefault(model, []).extend(points)
+            continue
+        if (folder / "timing.json").is_file():
+            for model, points in rounds_points(folder).items():
                 curves.setdefault(model, []).extend(points)
             continue
         for model, point in folder_points(folder).items():
@@ -94,8 +125,9 @@ def main() -> None:
         for ax, (key, label, factor) in zip(axes, panels, strict=True):
             xs = [p["minutes"] for p in points if p.get(key) is not None]
             ys = [p[key] * factor for p in points if p.get(key) is not None]
-            if xs and model == "cylinder":  # the baseline learns nothing: its level
-                ax.axhline(ys[-1], color="k", linestyle="--", label="cylinder")
+            if xs and model.startswith("cylinder"):  # the baseline learns nothing: its level
+                dotted = model != "cylinder"  # the rounds' own placements
+                ax.axhline(ys[-1], color="k", linestyle=":" if dotted else "--", label=model)
             elif xs:
                 ax.plot(xs, ys, "o-", label=model)
                 ax.set_xlabel("collection on 2 cores (min)")

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Repeated on-policy counterfactual rounds (docs/evaluate.md, "Repeated on-policy rounds"):
+# STATES0 random first grasps branched 16 ways and a model trained on them; then ROUNDS times:
+# ROUND_STATES states that the latest model's own policy reaches (after 1-11 of its closes)
+# branched 16 ways, and a model trained from scratch on all the data so far (ITER
+# iterations; the last one FINAL_ITER). Every stage's wall-clock seconds go to
+# $RUNS/timing.json: the recipe's cost is their sum. Resumable: every stage keeps what it
+# finished. Run from the repository root after `make .venv/.installed`:
+#   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
+# then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
+set -euo pipefail
+R=.venv/bin/regrasp
+B=${RUNS:-runs/rounds}
+STATES0=${STATES0:-600}
+ROUND_STATES=${ROUND_STATES:-160}
+ROUNDS=${ROUNDS:-3}
+ITER=${ITER:-1000}
+FINAL_ITER=${FINAL_ITER:-3000}
+mkdir -p "$B/models"
+
+timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
+  local name=$1; shift
+  [ -f "$B/$name.s" ] && return 0
+  local start; start=$(date +%s.%N)
+  "$@" > "$B/$name.log" 2>&1
+  echo "$(date +%s.%N) - $start" | bc > "$B/$name.s"
+}
+
+train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0 of 5
+  local name=$1 iterations=$2; shift 2
+  local extra=()
+  [ -f "$B/models/$name/checkpoint.pt" ] && extra+=(--resume)
+  [ -f "$B/models/$name/metrics.json" ] && return 0
+  rm -f "$B/train_$name.s"
+  timed "train_$name" $R train "$@" --variant tactile_vision --preset cpu \
+    --iterations "$iterations" --folds 5 --fold 0 --out "$B/models/$name" --no-progress \
+    "${extra[@]}"
+}
+
+timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed 11 \
+  --branches 16 --out "$B/data_r0" --no-progress
+data=("$B/data_r0")
+iterations=$ITER
+[ "$ROUNDS" = 0 ] && iterations=$FINAL_ITER
+train r0 "$iterations" "${data[@]}"
+for r in $(seq 1 "$ROUNDS"); do
+  timed "collect_r$r" $R collect --objects train --trials "$ROUND_STATES" --workers 2 \
+    --seed $((11 + r)) --branches 16 --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" \
+    --no-progress
+  data+=("$B/data_r$r")
+  iterations=$ITER
+  [ "$r" = "$ROUNDS" ] && iterations=$FINAL_ITER
+  train "r$r" "$iterations" "${data[@]}"
+done
+{  # every stage's seconds and their sum
+  echo "{"
+  for f in "$B"/*.s; do n=$(basename "$f" .s); echo "  \"$n\": $(cat "$f"),"; done
+  echo "  \"total_s\": $(cat "$B"/*.s | paste -sd+ | bc)"
+  echo "}"
+} > "$B/timing.json"
+cat "$B/timing.json"

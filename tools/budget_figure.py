@@ -106,7 +106,7 @@ def main() -> None:
             curves.setdefault(model, []).append(point)
     if args.json is not None:
         args.json.write_text(json.dumps(curves, indent=2))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     panels = (
         ("regret", "first-choice regret (points)", 100),
         ("ranking_auc", "within-state ranking AUC", 1),
@@ -132,9 +132,9 @@ def main() -> None:
                 ax.plot(xs, ys, "o-", label=model)
                 ax.set_xlabel("collection on 2 cores (min)")
                 ax.set_ylabel(label)
-    axes[0].legend(fontsize=8)
-    axes[2].legend(fontsize=8)
-    fig.tight_layout()
+    handles, labels = axes[2].get_legend_handles_labels()  # every curve has a Table 2
+    fig.legend(handles, labels, fontsize=8, loc="center right")
+    fig.tight_layout(rect=(0, 0, 0.89, 1))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110)
     print(f"wrote {args.out}")

@@ -4,7 +4,9 @@
 # objects at GRASPS per object, a vision-only model trained on the same data, the cylinder
 # baseline on the same placements, the paired differences (`regrasp compare`), the last
 # model's counterfactual replay (best of 40), and every earlier round's model at CURVE_GRASPS
-# per object on easy and hard (the learning curve). Two evaluations run at a time (2 cores):
+# per object on easy and hard (the learning curve). LAST names another model folder under
+# $RUNS/models to measure in r$ROUNDS's place (e.g. the last round trained longer). Two
+# evaluations run at a time (2 cores):
 # outcomes do not depend on it, wall-clock figures from here are not throughputs. Resumable.
 #   RUNS=runs/rounds bash tools/rounds_table2.sh
 set -euo pipefail
@@ -15,7 +17,7 @@ GRASPS=${GRASPS:-20}
 CURVE_GRASPS=${CURVE_GRASPS:-5}
 FINAL_ITER=${FINAL_ITER:-3000}
 SETS=(easy hard docs/objects/rulebook.yaml)
-last=r$ROUNDS
+last=${LAST:-r$ROUNDS}
 data=()
 for r in $(seq 0 "$ROUNDS"); do data+=("$B/data_r$r"); done
 
@@ -60,7 +62,7 @@ others
 wait $v
 for s in "${SETS[@]}"; do  # paired by placement
   n=$(set_name "$s")
-  for m in $(seq 0 "$ROUNDS" | sed 's/^/r/') vision; do
+  for m in $( (seq 0 "$ROUNDS" | sed 's/^/r/'; echo "$last") | sort -u) vision; do
     [ -d "$B/table2_$m/$n" ] || continue
     $R compare "$B/table2_$m/$n" "$B/table2_cylinder/$n" --json "$B/compare_${m}_cylinder_$n.json"
   done

@@ -5,7 +5,7 @@
 # baseline on the same placements, the paired differences (`regrasp compare`), the last
 # model's counterfactual replay (best of 40), and every earlier round's model at CURVE_GRASPS
 # per object on easy and hard (the learning curve). LAST names another model folder under
-# $RUNS/models to measure in r$ROUNDS's place (e.g. the last round trained longer). Two
+# $RUNS/models to measure in r$ROUNDS's place (e.g. r$ROUNDS trained longer). Two
 # evaluations run at a time (2 cores):
 # outcomes do not depend on it, wall-clock figures from here are not throughputs. Resumable.
 #   RUNS=runs/rounds bash tools/rounds_table2.sh

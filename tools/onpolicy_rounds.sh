@@ -3,7 +3,8 @@
 # STATES0 random first grasps branched 16 ways and a model trained on them; then ROUNDS times:
 # ROUND_STATES states that the latest model's own policy reaches (after 1-11 of its closes)
 # branched 16 ways, and a model trained from scratch on all the data so far (ITER
-# iterations; the last one FINAL_ITER). Every stage's wall-clock seconds go to
+# iterations; the last one FINAL_ITER). FORCE_SWEEP of every state's 16 branches regrasp in
+# place at swept forces (`collect --force-sweep`; 0: all 16 random). Every stage's wall-clock seconds go to
 # $RUNS/timing.json: the recipe's cost is their sum. Resumable: every stage keeps what it
 # finished. Run from the repository root after `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
@@ -16,6 +17,7 @@ ROUND_STATES=${ROUND_STATES:-160}
 ROUNDS=${ROUNDS:-3}
 ITER=${ITER:-1000}
 FINAL_ITER=${FINAL_ITER:-3000}
+FORCE_SWEEP=${FORCE_SWEEP:-0}
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -38,15 +40,15 @@ train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0
 }
 
 timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed 11 \
-  --branches 16 --out "$B/data_r0" --no-progress
+  --branches 16 --force-sweep "$FORCE_SWEEP" --out "$B/data_r0" --no-progress
 data=("$B/data_r0")
 iterations=$ITER
 [ "$ROUNDS" = 0 ] && iterations=$FINAL_ITER
 train r0 "$iterations" "${data[@]}"
 for r in $(seq 1 "$ROUNDS"); do
   timed "collect_r$r" $R collect --objects train --trials "$ROUND_STATES" --workers 2 \
-    --seed $((11 + r)) --branches 16 --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" \
-    --no-progress
+    --seed $((11 + r)) --branches 16 --force-sweep "$FORCE_SWEEP" \
+    --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" --no-progress
   data+=("$B/data_r$r")
   iterations=$ITER
   [ "$r" = "$ROUNDS" ] && iterations=$FINAL_ITER

@@ -197,3 +197,46 @@ def test_the_learned_policys_scoring_precision_is_recorded(tiny_model, tmp_path,
         )
     assert "invalid choice: 'fp16'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_held_out_evaluates_only_the_objects_the_models_fold_never_saw(
+    small_dataset, tiny_model, tmp_path, capsys
+):
+    """--held-out MODEL narrows --objects to the objects of MODEL's validation fold (train
+    --folds), the same placements as on the whole set; a split by trial that shares objects
+    with training is refused, writing nothing."""
+    from dataclasses import replace
+
+    from regrasp.data.dataset import GraspDataset
+    from regrasp.data.splits import held_out_objects, object_folds
+    from regrasp.train.config import TRAIN_PRESETS
+    from regrasp.train.loop import train
+
+    model = tmp_path / "fold1"
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=2)
+    train(small_dataset, model, "tactile_vision", "tiny", cfg, folds=2, fold=1, progress=False)
+    names = GraspDataset(small_dataset).object_names.tolist()
+    expected = object_folds(names, 2, cfg.seed)[1]
+    assert held_out_objects(model) == sorted(expected) and 0 < len(expected) < len(set(names))
+    n = len(expected)
+    out = tmp_path / "ev"
+    args = ["evaluate", "--objects", TEST_OBJECTS, "--policy", "cylinder", "--trials", "1"]
+    assert main([*args, "--held-out", str(model), "--out", str(out), "--no-progress"]) == 0
+    episodes = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert sorted(e["object_name"] for e in episodes) == sorted(expected)
+    assert f"held out by {model}" in (out / "table2.md").read_text()
+    whole = tmp_path / "whole"
+    assert main([*args, "--out", str(whole), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(out), str(whole)]) == 0  # the same placements, paired
+    assert f"over {n} paired placements ({n} objects): +0.0 points" in capsys.readouterr().out
+    splits = json.loads((model / "splits.json").read_text())
+    splits["trial_keys"]["val"] += splits["trial_keys"]["train"][:1]  # a trained object
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    (shared / "splits.json").write_text(json.dumps(splits))
+    never = tmp_path / "never"
+    assert main([*args, "--held-out", str(shared), "--out", str(never)]) == 2
+    assert "drawn by trial, not by object" in capsys.readouterr().err and not never.exists()
+    assert main([*args, "--held-out", str(tmp_path), "--out", str(never)]) == 2
+    assert "no saved splits" in capsys.readouterr().err and not never.exists()

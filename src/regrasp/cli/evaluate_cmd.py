@@ -36,6 +36,14 @@ def policy_from_args(args):
 def add_parser(sub) -> None:
     p = sub.add_parser("evaluate", help="grasp evaluation of a policy (Table 2)")
     p.add_argument("--objects", default="easy", help="built-in set or object YAML (easy)")
+    p.add_argument(
+        "--held-out",
+        type=Path,
+        default=None,
+        metavar="MODEL_DIR",
+        help="only the objects of --objects that MODEL_DIR's validation fold held out (train "
+        "--folds): choose options on training objects without touching a test set",
+    )
     p.add_argument("--out", type=Path, required=True)
     add_policy_arguments(p, required=True)
     p.add_argument("--trials", type=int, default=10, help="per object (10)")
@@ -73,18 +81,35 @@ def sim_config_from_file(path: str | None):
         raise ConfigError("sim_config", f"{p}: {exc}") from exc
 
 
-def run(args) -> int:
-    from regrasp.evaluate.run import check_evaluate, evaluate
+def objects_from_args(args):
+    """(the ObjectSet of --objects, narrowed to --held-out's validation objects; its label)."""
     from regrasp.sim.objects import load_object_set
 
     objects = load_object_set(args.objects)
+    if args.held_out is None:
+        return objects, str(args.objects)
+    from regrasp.data.splits import held_out_objects
+
+    names = held_out_objects(args.held_out)
+    missing = sorted(set(names) - set(objects.names()))
+    if missing:
+        raise ConfigError(
+            "held_out", f"{args.held_out} held out objects not in {args.objects}: {missing}"
+        )
+    return objects.subset(names), f"{args.objects}, held out by {args.held_out}"
+
+
+def run(args) -> int:
+    from regrasp.evaluate.run import check_evaluate, evaluate
+
+    objects, label = objects_from_args(args)
     policy, config = policy_from_args(args)
     sim = sim_config_from_file(args.sim_config)
     check_evaluate(args.trials, config.max_regrasps)
     claim(args, "evaluation")
     result = evaluate(
         objects,
-        str(args.objects),
+        label,
         policy,
         args.out,
         args.trials,

@@ -132,3 +132,21 @@ def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
         )
     rows = np.nonzero(np.isin(ds.trial_keys(), saved["trial_keys"][name]))[0]
     return ds.subset(rows)
+
+
+def held_out_objects(folder: Path) -> list[str]:
+    """The objects (sorted) of the validation split saved in a model folder, when training
+    split by object (``train --folds``): objects its training and calibration never saw, on
+    which a policy built on it can be evaluated without touching a test set."""
+    path = Path(folder) / SPLITS_FILE
+    if not path.is_file():
+        raise RegraspError(f"{path}: no saved splits (written by `regrasp train`)")
+    ds = GraspDataset(json.loads(path.read_text())["data"])
+    names = {n: set(load_split(folder, n, ds).object_names.tolist()) for n in SPLIT_NAMES}
+    shared = names["val"] & (names["train"] | names["calib"])
+    if shared:
+        raise RegraspError(
+            f"{folder}: its validation split was drawn by trial, not by object (train --folds): "
+            f"{len(shared)} of its objects were also trained on"
+        )
+    return sorted(names["val"])

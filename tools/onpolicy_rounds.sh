@@ -4,9 +4,9 @@
 # ROUND_STATES states that the latest model's own policy reaches (after 1-11 of its closes)
 # branched 16 ways, and a model trained from scratch on all the data so far (ITER
 # iterations; the last one FINAL_ITER). FORCE_SWEEP of every state's 16 branches regrasp in
-# place at swept forces (`collect --force-sweep`; 0: all 16 random). Every stage's wall-clock seconds go to
-# $RUNS/timing.json: the recipe's cost is their sum. Resumable: every stage keeps what it
-# finished. Run from the repository root after `make .venv/.installed`:
+# place at swept forces (`collect --force-sweep`; 0, the recipe: all 16 random). Every
+# stage's wall-clock seconds go to $RUNS/timing.json: the recipe's cost is their sum.
+# Resumable: every stage keeps what it finished. Run from the repository root after `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
 # then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
 set -euo pipefail

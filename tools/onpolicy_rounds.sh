@@ -6,7 +6,8 @@
 # iterations; the last one FINAL_ITER). FORCE_SWEEP of every state's 16 branches regrasp in
 # place at swept forces (`collect --force-sweep`; 0, the recipe: all 16 random). Every
 # stage's wall-clock seconds go to $RUNS/timing.json: the recipe's cost is their sum.
-# Resumable: every stage keeps what it finished. Run from the repository root after `make .venv/.installed`:
+# Resumable: every stage keeps what it finished. Run from the repository root after
+# `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
 # then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
 set -euo pipefail

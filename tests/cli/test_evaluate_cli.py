@@ -200,7 +200,7 @@ def test_the_learned_policys_scoring_precision_is_recorded(tiny_model, tmp_path,
 
 
 def test_held_out_evaluates_only_the_objects_the_models_fold_never_saw(
-    small_dataset, tiny_model, tmp_path, capsys
+    small_dataset, tmp_path, capsys
 ):
     """--held-out MODEL narrows --objects to the objects of MODEL's validation fold (train
     --folds), the same placements as on the whole set; a split by trial that shares objects

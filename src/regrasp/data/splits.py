@@ -120,15 +120,21 @@ def save_splits(folder: Path, ds: GraspDataset, masks: dict[str, np.ndarray]) ->
     return path
 
 
-def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
-    """The rows of ``ds`` (opened on the same folders) in the saved split ``name``."""
+def _saved_splits(folder: Path) -> dict:
+    """``folder``'s splits.json: the dataset folders and each split's trial keys."""
     path = Path(folder) / SPLITS_FILE
     if not path.is_file():
         raise RegraspError(f"{path}: no saved splits (written by `regrasp train`)")
-    saved = json.loads(path.read_text())
+    return json.loads(path.read_text())
+
+
+def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
+    """The rows of ``ds`` (opened on the same folders) in the saved split ``name``."""
+    saved = _saved_splits(folder)
     if saved["data"] != [str(r) for r in ds.roots]:
         raise RegraspError(
-            f"{path}: the splits refer to {saved['data']}, not {[str(r) for r in ds.roots]}"
+            f"{Path(folder) / SPLITS_FILE}: the splits refer to {saved['data']}, not "
+            f"{[str(r) for r in ds.roots]}"
         )
     rows = np.nonzero(np.isin(ds.trial_keys(), saved["trial_keys"][name]))[0]
     return ds.subset(rows)
@@ -138,11 +144,10 @@ def held_out_objects(folder: Path) -> list[str]:
     """The objects (sorted) of the validation split saved in a model folder, when training
     split by object (``train --folds``): objects its training and calibration never saw, on
     which a policy built on it can be evaluated without touching a test set."""
-    path = Path(folder) / SPLITS_FILE
-    if not path.is_file():
-        raise RegraspError(f"{path}: no saved splits (written by `regrasp train`)")
-    ds = GraspDataset(json.loads(path.read_text())["data"])
-    names = {n: set(load_split(folder, n, ds).object_names.tolist()) for n in SPLIT_NAMES}
+    saved = _saved_splits(folder)
+    ds = GraspDataset(saved["data"])
+    keys, objects = ds.trial_keys(), ds.object_names
+    names = {n: set(objects[np.isin(keys, saved["trial_keys"][n])].tolist()) for n in SPLIT_NAMES}
     shared = names["val"] & (names["train"] | names["calib"])
     if shared:
         raise RegraspError(

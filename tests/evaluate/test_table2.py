@@ -30,6 +30,11 @@ def test_aggregate_per_object_and_set_average():
     assert r["per_object"]["a"]["mean_force_n"] == 10.0  # failures do not count
     assert r["overall"]["successes"] == 4 and r["overall"]["mean_regrasps"] == pytest.approx(1.2)
     assert r["overall"]["set_average"] == pytest.approx((0.5 + 1.0) / 2)
+    ov = r["overall"]  # one forced lift (b, held); the failure was a lift of its own
+    assert (ov["lifts_chosen"], ov["lifts_chosen_held"]) == (4, 3)
+    assert (ov["lifts_forced"], ov["lifts_forced_held"]) == (1, 1)
+    assert r["per_object"]["a"]["lifts_forced"] == 0
     text = markdown({"tactile_vision": r}, "easy")
+    assert "| Lifts chosen: held | 3 of 4 |" in text and "| Lifts forced: held | 1 of 1 |" in text
     assert "50% (1/2)" in text and "100% (3/3)" in text and "94.0%" in text
     assert to_csv({"x": r}).count("\n") == 1 + 3

@@ -30,10 +30,12 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 def episode_stats(eps: list[Episode]) -> dict:
     """trials, successes, success_rate, Wilson interval, mean_regrasps, mean_force_n (over
-    the successful grasps; NaN when none)."""
+    the successful grasps; NaN when none), and the lifts the policy chose (every episode
+    not lifted by the regrasp limit) and those the limit forced, each with how many held."""
     k = sum(e.success for e in eps)
     good = [e.force_n for e in eps if e.success]
     lo, hi = wilson_interval(k, len(eps))
+    forced = [e for e in eps if e.forced_lift]
     return {
         "trials": len(eps),
         "successes": k,
@@ -42,6 +44,10 @@ def episode_stats(eps: list[Episode]) -> dict:
         "wilson_high": hi,
         "mean_regrasps": float(np.mean([e.regrasps for e in eps])),
         "mean_force_n": float(np.mean(good)) if good else float("nan"),
+        "lifts_chosen": len(eps) - len(forced),
+        "lifts_chosen_held": k - sum(e.success for e in forced),
+        "lifts_forced": len(forced),
+        "lifts_forced_held": sum(e.success for e in forced),
     }
 
 
@@ -84,6 +90,8 @@ def markdown(results: dict[str, dict], set_name: str, paper_set: str | None = No
         ),
         ("Mean regrasps", lambda o: f"{o['mean_regrasps']:.2f}"),
         ("Mean force of successes (N)", lambda o: f"{o['mean_force_n']:.1f}"),
+        ("Lifts chosen: held", lambda o: f"{o['lifts_chosen_held']} of {o['lifts_chosen']}"),
+        ("Lifts forced: held", lambda o: f"{o['lifts_forced_held']} of {o['lifts_forced']}"),
     ]
     for label, fmt in summary:
         lines.append(f"| {label} | " + " | ".join(fmt(ov[p]) for p in policies) + " |")

@@ -1,0 +1,69 @@
+"""Where a learned policy's episodes end: the lifts it chose and those the regrasp limit forced.
+
+    python tools/lift_breakdown.py EVAL_DIR [EVAL_DIR ...]
+
+For each `regrasp evaluate --out` folder (its episodes.jsonl): the episodes lifted by choice
+(the calibrated prediction above the threshold) and by the limit, how many of each held, and
+for the forced ones the median of the episode's highest predicted success, of its summed
+vertical motion and of its summed turn; then the objects with the most forced lifts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+
+def episodes(folder: Path) -> list[dict]:
+    path = folder / "episodes.jsonl"
+    if not path.is_file():
+        sys.exit(f"{folder}: not an evaluation folder (no episodes.jsonl)")
+    return [json.loads(line) for line in path.read_text().splitlines() if line]
+
+
+def walk(e: dict) -> tuple[float, float, float]:
+    """(the highest predicted success, summed dz in cm, summed |turn| in degrees)."""
+    acts = e["actions"]
+    p = [a["predicted_success"] for a in acts if a["predicted_success"] is not None]
+    dz_cm = 100.0 * sum(a["dz_m"] for a in acts)
+    turn_deg = abs(math.degrees(sum(a["dyaw_rad"] for a in acts)))
+    return (max(p) if p else float("nan"), dz_cm, turn_deg)
+
+
+def summary(folder: Path) -> str:
+    eps = episodes(folder)
+    forced = [e for e in eps if e["forced_lift"]]
+    chosen = [e for e in eps if not e["forced_lift"]]
+    held = lambda es: sum(bool(e["success"]) for e in es)  # noqa: E731
+    lines = [
+        f"{folder}: {held(eps)} of {len(eps)} held",
+        f"  lifts chosen: {held(chosen)} of {len(chosen)} held, "
+        f"median {np.median([e['regrasps'] for e in chosen]) if chosen else float('nan'):.0f} "
+        "regrasps",
+        f"  lifts forced: {held(forced)} of {len(forced)} held",
+    ]
+    if forced:
+        w = np.array([walk(e) for e in forced])
+        lines.append(
+            f"  forced: median highest predicted success {np.nanmedian(w[:, 0]):.2f}, "
+            f"summed dz {np.median(w[:, 1]):+.1f} cm, summed turn {np.median(w[:, 2]):.0f} deg"
+        )
+        top = Counter(e["object_name"] for e in forced).most_common(5)
+        lines.append("  most forced: " + ", ".join(f"{o} {n}" for o, n in top))
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    if not argv:
+        sys.exit(__doc__)
+    print("\n".join(summary(Path(a)) for a in argv))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

@@ -4,8 +4,9 @@
 
 For each `regrasp evaluate --out` folder (its episodes.jsonl): the episodes lifted by choice
 (the calibrated prediction above the threshold) and by the limit, how many of each held, and
-for the forced ones the median of the episode's highest predicted success, of its summed
-vertical motion and of its summed turn; then the objects with the most forced lifts.
+the mean signed turn of their regrasps; for the forced ones the medians of the episode's
+highest predicted success (and which regrasp had it), of its last, of its summed vertical
+motion and of its summed turn; then the objects with the most forced lifts.
 """
 
 from __future__ import annotations
@@ -26,13 +27,22 @@ def episodes(folder: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines() if line]
 
 
-def walk(e: dict) -> tuple[float, float, float]:
-    """(the highest predicted success, summed dz in cm, summed |turn| in degrees)."""
+def walk(e: dict) -> tuple[float, float, float, float, float]:
+    """(the highest predicted success, the index of the regrasp that had it, the last
+    regrasp's, summed dz in cm, summed turn in degrees)."""
     acts = e["actions"]
     p = [a["predicted_success"] for a in acts if a["predicted_success"] is not None]
     dz_cm = 100.0 * sum(a["dz_m"] for a in acts)
-    turn_deg = abs(math.degrees(sum(a["dyaw_rad"] for a in acts)))
-    return (max(p) if p else float("nan"), dz_cm, turn_deg)
+    turn_deg = math.degrees(sum(a["dyaw_rad"] for a in acts))
+    if not p:
+        return (float("nan"), float("nan"), float("nan"), dz_cm, turn_deg)
+    return (max(p), float(np.argmax(p)), p[-1], dz_cm, turn_deg)
+
+
+def mean_turn_deg(es: list[dict]) -> float:
+    """The mean signed turn of the executed regrasps (degrees; NaN when none)."""
+    turns = [math.degrees(a["dyaw_rad"]) for e in es for a in e["actions"]]
+    return float(np.mean(turns)) if turns else float("nan")
 
 
 def summary(folder: Path) -> str:
@@ -46,12 +56,15 @@ def summary(folder: Path) -> str:
         f"median {np.median([e['regrasps'] for e in chosen]) if chosen else float('nan'):.0f} "
         "regrasps",
         f"  lifts forced: {held(forced)} of {len(forced)} held",
+        f"  mean turn a regrasp: {mean_turn_deg(chosen):+.1f} deg (chosen), "
+        f"{mean_turn_deg(forced):+.1f} deg (forced)",
     ]
     if forced:
         w = np.array([walk(e) for e in forced])
         lines.append(
-            f"  forced: median highest predicted success {np.nanmedian(w[:, 0]):.2f}, "
-            f"summed dz {np.median(w[:, 1]):+.1f} cm, summed turn {np.median(w[:, 2]):.0f} deg"
+            f"  forced, medians: highest predicted success {np.nanmedian(w[:, 0]):.2f} at "
+            f"regrasp {np.nanmedian(w[:, 1]):.0f}, the last {np.nanmedian(w[:, 2]):.2f}; "
+            f"summed dz {np.median(w[:, 3]):+.1f} cm, summed turn {np.median(w[:, 4]):+.0f} deg"
         )
         top = Counter(e["object_name"] for e in forced).most_common(5)
         lines.append("  most forced: " + ", ".join(f"{o} {n}" for o, n in top))

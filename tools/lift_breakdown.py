@@ -19,6 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from regrasp.evaluate.episode import Episode
+from regrasp.evaluate.table2 import episode_stats
+
 
 def episodes(folder: Path) -> list[dict]:
     path = folder / "episodes.jsonl"
@@ -49,13 +52,13 @@ def summary(folder: Path) -> str:
     eps = episodes(folder)
     forced = [e for e in eps if e["forced_lift"]]
     chosen = [e for e in eps if not e["forced_lift"]]
-    held = lambda es: sum(bool(e["success"]) for e in es)  # noqa: E731
+    st = episode_stats([Episode(**e) for e in eps])  # the chosen / forced counts' one home
     lines = [
-        f"{folder}: {held(eps)} of {len(eps)} held",
-        f"  lifts chosen: {held(chosen)} of {len(chosen)} held, "
+        f"{folder}: {st['successes']} of {st['trials']} held",
+        f"  lifts chosen: {st['lifts_chosen_held']} of {st['lifts_chosen']} held, "
         f"median {np.median([e['regrasps'] for e in chosen]) if chosen else float('nan'):.0f} "
         "regrasps",
-        f"  lifts forced: {held(forced)} of {len(forced)} held",
+        f"  lifts forced: {st['lifts_forced_held']} of {st['lifts_forced']} held",
         f"  mean turn a regrasp: {mean_turn_deg(chosen):+.1f} deg (chosen), "
         f"{mean_turn_deg(forced):+.1f} deg (forced)",
     ]

@@ -6,6 +6,9 @@
 # iterations; the last one FINAL_ITER). FORCE_SWEEP of every state's 16 branches regrasp in
 # place at swept forces (`collect --force-sweep`; 0, the recipe: all 16 random). Every
 # stage's wall-clock seconds go to $RUNS/timing.json: the recipe's cost is their sum.
+# ENSEMBLE=K (1, the recipe: none) adds models/r$ROUNDS_ensK: the last model and K-1 more
+# trained the same way from their own initialisations (`train --ensemble K --ensemble-sample
+# all --first-member`), their calibrated predictions averaged.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
@@ -19,6 +22,7 @@ ROUNDS=${ROUNDS:-3}
 ITER=${ITER:-1000}
 FINAL_ITER=${FINAL_ITER:-3000}
 FORCE_SWEEP=${FORCE_SWEEP:-0}
+ENSEMBLE=${ENSEMBLE:-1}
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -55,6 +59,12 @@ for r in $(seq 1 "$ROUNDS"); do
   [ "$r" = "$ROUNDS" ] && iterations=$FINAL_ITER
   train "r$r" "$iterations" "${data[@]}"
 done
+if [ "$ENSEMBLE" -gt 1 ]; then  # the last model's data, schedule and split, K members
+  e="r${ROUNDS}_ens$ENSEMBLE"
+  timed "train_$e" $R train "${data[@]}" --variant tactile_vision --preset cpu \
+    --iterations "$iterations" --folds 5 --fold 0 --ensemble "$ENSEMBLE" --ensemble-sample all \
+    --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --no-progress
+fi
 {  # every stage's seconds and their sum
   echo "{"
   for f in "$B"/*.s; do n=$(basename "$f" .s); echo "  \"$n\": $(cat "$f"),"; done

@@ -15,6 +15,7 @@ from regrasp.cli.main import main
 from regrasp.collect.fos import import_fos, scan_sources
 from regrasp.data.dataset import GraspDataset
 from regrasp.data.splits import bootstrap_member, split_rows
+from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
 from regrasp.model.ensemble import Ensemble
 from regrasp.plan.scoring import FastScorer
@@ -103,3 +104,71 @@ def test_single_model_uses_refuse_an_ensemble(ensemble_dir, tmp_path, capsys):
         single_model(load_checkpoint(ensemble_dir), "the analyses")
     assert main(["train", "x", "--ensemble", "1", "--out", str(tmp_path / "o")]) == 2
     assert "--ensemble must be at least 2 members" in capsys.readouterr().err
+
+
+def test_an_all_objects_ensemble_keeps_the_single_model_as_member_0(small_dataset, tmp_path):
+    """``ensemble_sample="all"``: member 0 is the single model weight for weight (so a
+    trained model is reused as member 0), the other members start elsewhere and train on the
+    same rows."""
+    from regrasp.train.loop import train
+
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3)
+    train(small_dataset, tmp_path / "single", "tactile_vision", "tiny", cfg, progress=False)
+    out = tmp_path / "e"
+    all_cfg = replace(cfg, ensemble_sample="all")
+    train_ensemble(small_dataset, out, "tactile_vision", "tiny", all_cfg, 2, progress=False)
+    single, m0, m1 = (
+        model_from_checkpoint(load_checkpoint(d)) for d in (tmp_path / "single", *_members(out))
+    )
+    for x, y in zip(single.state_dict().values(), m0.state_dict().values(), strict=True):
+        assert torch.equal(x, y)
+    assert not all(torch.equal(x, y) for x, y in zip(m0.parameters(), m1.parameters(), strict=True))
+    rows = [json.loads((d / "splits.json").read_text()) for d in _members(out)]
+    assert rows[0] == rows[1] == json.loads((tmp_path / "single" / "splits.json").read_text())
+    saved = json.loads((out / "config.json").read_text())["train"]
+    assert saved["ensemble_sample"] == "all"
+
+
+def test_a_trained_model_becomes_member_0_only_if_it_is_what_member_0_would_be(
+    small_dataset, tmp_path
+):
+    from regrasp.train.loop import train
+
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3, ensemble_sample="all")
+    single = tmp_path / "single"
+    train(small_dataset, single, "tactile_vision", "tiny", TRAIN_PRESETS["tiny"], progress=False)
+    for wrong, match in (
+        (replace(cfg, ensemble_sample="bootstrap"), "needs --ensemble-sample all"),
+        (cfg, "differs in iterations"),
+    ):
+        with pytest.raises(ConfigError, match=match):
+            train_ensemble(
+                small_dataset,
+                tmp_path / "no",
+                "tactile_vision",
+                "tiny",
+                wrong,
+                2,
+                progress=False,
+                first_member=single,
+            )
+        assert not (tmp_path / "no").exists()  # nothing written
+    out = tmp_path / "e"
+    cfg = replace(cfg, iterations=TRAIN_PRESETS["tiny"].iterations)
+    train_ensemble(
+        small_dataset, out, "tactile_vision", "tiny", cfg, 2, progress=False, first_member=single
+    )
+    copied = out / "member0" / "checkpoint.pt"
+    assert copied.read_bytes() == (single / "checkpoint.pt").read_bytes()
+    assert len(model_from_checkpoint(load_checkpoint(out))) == 2
+
+
+def _members(out):
+    return [out / f"member{i}" for i in (0, 1)]
+
+
+def test_ensemble_sample_is_checked(tmp_path, capsys):
+    with pytest.raises(ConfigError, match="ensemble_sample must be one of bootstrap, all"):
+        replace(TRAIN_PRESETS["tiny"], ensemble_sample="half")
+    assert main(["train", "x", "--ensemble-sample", "all", "--out", str(tmp_path / "o")]) == 2
+    assert "--ensemble-sample needs --ensemble K" in capsys.readouterr().err

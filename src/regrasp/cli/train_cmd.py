@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from regrasp.cli.common import add_force, add_training_options, claim
 from regrasp.errors import ConfigError
 from regrasp.model.config import PRESETS, VARIANTS
+from regrasp.train.config import ENSEMBLE_SAMPLES
 
 
 def add_parser(sub) -> None:
@@ -38,6 +40,20 @@ def add_parser(sub) -> None:
         default=None,
         help="K members, each on a bootstrap of the training objects, in one "
         "checkpoint (resumes finished members)",
+    )
+    p.add_argument(
+        "--ensemble-sample",
+        default=None,
+        choices=list(ENSEMBLE_SAMPLES),
+        help="bootstrap (the default): each member on a bootstrap of the training objects; "
+        "all: each on all of them from its own initialisation, member 0 the single model",
+    )
+    p.add_argument(
+        "--first-member",
+        type=Path,
+        default=None,
+        help="with --ensemble-sample all: member 0 is this finished model (of the same "
+        "data, split and schedule), copied instead of trained again",
     )
     add_training_options(p)
     p.add_argument(
@@ -71,6 +87,9 @@ def run(args) -> int:
         raise ConfigError("folds", "and --fold go together")
     if args.ensemble is not None:
         return _run_ensemble(args, cfg)
+    if args.ensemble_sample is not None or args.first_member is not None:
+        what = "ensemble_sample" if args.first_member is None else "first_member"
+        raise ConfigError(what, "needs --ensemble K")
     claim(args, "training")
     m = train(
         args.data,
@@ -112,11 +131,12 @@ def _run_ensemble(args, cfg) -> int:
         args.out,
         args.variant,
         args.preset,
-        cfg,
+        replace(cfg, ensemble_sample=args.ensemble_sample or cfg.ensemble_sample),
         args.ensemble,
         args.folds,
         args.fold,
         progress=not args.no_progress,
+        first_member=args.first_member,
     )
     print(
         f"{args.variant} ensemble of {args.ensemble} ({args.preset}): validation accuracy "

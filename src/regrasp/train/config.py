@@ -9,6 +9,8 @@ from regrasp import fields as F
 from regrasp.data.schema import KINDS
 from regrasp.errors import ConfigError
 
+ENSEMBLE_SAMPLES = ("bootstrap", "all")
+
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -26,9 +28,12 @@ class TrainConfig:
     # instead of DataLoader workers every epoch.
     cache_mib: int = 0
     calib_fraction: float = 0.1  # of the training trials, for Platt scaling (paper: ~1,900)
-    # An ensemble member's index (train.ensemble): it trains on a bootstrap sample of the
-    # training objects and calibrates on those it never drew; -1: a single model.
+    # An ensemble member's index (train.ensemble); -1: a single model. How a member differs
+    # (ENSEMBLE_SAMPLES): "bootstrap", it trains on a bootstrap sample of the training objects
+    # and calibrates on those it never drew; "all", it trains and calibrates on the single
+    # model's splits from its own initialisation (member 0 is the single model itself).
     bootstrap: int = -1
+    ensemble_sample: str = "bootstrap"
     val_fraction: float = 0.1  # of all trials, when no fold is given
     eval_every: int = 500
     checkpoint_every: int = 500
@@ -47,7 +52,24 @@ class TrainConfig:
     rank_weight: float = 0.0
     rank_group: int = 4
 
+    @property
+    def resampled(self) -> bool:
+        """Whether this run is an ensemble member on a bootstrap sample of the objects."""
+        return self.bootstrap >= 0 and self.ensemble_sample == "bootstrap"
+
+    @property
+    def init_seed(self) -> int:
+        """The seed of the network's initialisation: the single model's for a single model
+        and for member 0 of an "all" ensemble, every other member its own."""
+        member = self.bootstrap + 1 if self.ensemble_sample == "bootstrap" else self.bootstrap
+        return self.seed + 7919 * max(member, 0)
+
     def __post_init__(self) -> None:
+        if self.ensemble_sample not in ENSEMBLE_SAMPLES:
+            raise ConfigError(
+                "ensemble_sample",
+                f"must be one of {', '.join(ENSEMBLE_SAMPLES)}, got {self.ensemble_sample!r}",
+            )
         if not (self.rank_weight >= 0.0 and math.isfinite(self.rank_weight)):
             raise ConfigError(
                 "rank_weight", f"must be a finite number >= 0, got {self.rank_weight}"

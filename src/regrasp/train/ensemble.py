@@ -1,9 +1,13 @@
 """An ensemble of K models for a planner that does not fool itself (``plan.objectives``:
-pessimistic). Member i is an ordinary training run under ``out/member{i}`` (resumable) with
-``TrainConfig.bootstrap = i``: it trains on a bootstrap sample of the training objects, from
+pessimistic) or whose mean cancels its members' own slopes. Member i is an ordinary training
+run under ``out/member{i}`` (resumable) with ``TrainConfig.bootstrap = i``. With
+``ensemble_sample`` "bootstrap" it trains on a bootstrap sample of the training objects, from
 its own initialisation, and fits its Platt scaling on the calibration split plus the
-training objects it never drew -- objects it never saw, as the validation objects are. The
-validation split (objects held out by the fold) is the same for all. ``out/checkpoint.pt``
+training objects it never drew -- objects it never saw, as the validation objects are. With
+"all" it trains and calibrates on the single model's splits from its own initialisation;
+member 0 is then the single model, weight for weight, so a trained model copied to
+``out/member0`` is reused as it is. The validation split (objects held out by the fold) is
+the same for all. ``out/checkpoint.pt``
 holds all members; ``out/metrics.json`` the ensemble's validation metrics (the mean of the
 members' calibrated probabilities) beside each member's.
 """
@@ -11,6 +15,7 @@ members' calibrated probabilities) beside each member's.
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
@@ -19,6 +24,7 @@ import numpy as np
 
 from regrasp import fileio
 from regrasp.data.dataset import GraspDataset, dataset_roots
+from regrasp.data.shards import dataset_fingerprint
 from regrasp.data.splits import load_split
 from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import CHECKPOINT_FILE, load_checkpoint, save_ensemble
@@ -47,11 +53,17 @@ def train_ensemble(
     folds: int | None = None,
     fold: int | None = None,
     progress: bool = True,
+    first_member: str | Path | None = None,
 ) -> dict[str, Any]:
-    """Train (or finish) ``members`` members, combine them, measure the ensemble."""
+    """Train (or finish) ``members`` members, combine them, measure the ensemble. With
+    ``first_member`` (a finished single model of this data, variant, preset, split and
+    schedule; "all" ensembles only) member 0 is a copy of it instead of a new training."""
     if members < 2:
         raise ConfigError("ensemble", f"must be at least 2 members, got {members}")
     roots, out = dataset_roots(data), Path(out)
+    if first_member is not None and not (out / MEMBER_DIR.format(0) / "metrics.json").is_file():
+        check_first_member(Path(first_member), roots, variant, preset, cfg, folds, fold)
+        shutil.copytree(first_member, out / MEMBER_DIR.format(0), dirs_exist_ok=True)
     runs = []
     for i in range(members):
         run_dir = out / MEMBER_DIR.format(i)
@@ -95,6 +107,46 @@ def train_ensemble(
         ),
     )
     return metrics
+
+
+# What a single model shares with the members of an "all" ensemble it is to be member 0 of.
+_SHARED = (
+    "iterations", "batch_size", "lr", "lr_drop_at", "lr_drop_factor", "optimizer",
+    "weight_decay", "seed", "calib_fraction", "val_fraction", "kinds", "label",
+    "rank_weight", "rank_group",
+)  # fmt: skip
+
+
+def check_first_member(
+    model_dir: Path,
+    roots: list[Path],
+    variant: str,
+    preset: str,
+    cfg: TrainConfig,
+    folds: int | None,
+    fold: int | None,
+) -> None:
+    """``ConfigError`` unless the model in ``model_dir`` is what member 0 of this "all"
+    ensemble would be: a finished single model of the same data, variant, preset, split and
+    schedule."""
+    if cfg.ensemble_sample != "all":
+        raise ConfigError(
+            "first_member", "needs --ensemble-sample all (a bootstrap member is no single model)"
+        )
+    if not (model_dir / "metrics.json").is_file():
+        raise ConfigError("first_member", f"{model_dir} holds no finished training")
+    saved = json.loads((model_dir / "config.json").read_text())
+    train_cfg = saved["train"]
+    mine = asdict(cfg)
+    differ = [k for k in _SHARED if json.dumps(train_cfg.get(k)) != json.dumps(mine[k])]
+    run = {"variant": variant, "preset": preset, "folds": folds, "fold": fold}
+    differ += [k for k, v in run.items() if saved.get(k) != v]
+    if train_cfg.get("bootstrap", -1) != -1:
+        differ.append("bootstrap (an ensemble member, not a single model)")
+    if load_checkpoint(model_dir)["dataset_fingerprint"] != dataset_fingerprint(roots):
+        differ.append("data")
+    if differ:
+        raise ConfigError("first_member", f"{model_dir} differs in {', '.join(differ)}")
 
 
 def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str, Any]:

@@ -94,7 +94,9 @@ def train(
             f"grasps); train a no-action variant: {', '.join(NO_ACTION_VARIANTS)}",
         )
     masks = split_rows(everything, cfg.seed, cfg.calib_fraction, cfg.val_fraction, folds, fold)
-    masks, parts = member_subsets(everything, masks, cfg.seed, cfg.bootstrap)
+    masks, parts = member_subsets(
+        everything, masks, cfg.seed, cfg.bootstrap if cfg.resampled else -1
+    )
     if cfg.rank_weight > 0:  # before anything is written
         check_groups(state_groups(parts["train"]), cfg.rank_group, cfg.batch_size)
     if (out / CHECKPOINT_FILE).exists() and not resume:

@@ -180,7 +180,7 @@ def build_run(
     """The model (new, or the checkpoint's to resume), its optimizer and schedule."""
     rank, world, device = _ddp()
     ckpt_path = out / CHECKPOINT_FILE
-    torch.manual_seed(cfg.seed + 7919 * (cfg.bootstrap + 1))  # an ensemble member's own init
+    torch.manual_seed(cfg.init_seed)  # an ensemble member's own init
     model = VisuoTactileNet(model_config(preset, variant))
     fingerprint = dataset_fingerprint(roots)
     state = _resumed(ckpt_path, variant, preset, fingerprint, roots) if resume else None

@@ -62,7 +62,7 @@ def train_ensemble(
         raise ConfigError("ensemble", f"must be at least 2 members, got {members}")
     roots, out = dataset_roots(data), Path(out)
     if first_member is not None and not (out / MEMBER_DIR.format(0) / "metrics.json").is_file():
-        check_first_member(Path(first_member), roots, variant, preset, cfg, folds, fold)
+        check_first_member(Path(first_member), roots, variant, preset, (cfg, folds, fold))
         shutil.copytree(first_member, out / MEMBER_DIR.format(0), dirs_exist_ok=True)
     runs = []
     for i in range(members):
@@ -91,21 +91,9 @@ def train_ensemble(
         members=members, variant=variant, preset=preset, folds=folds, fold=fold, member_metrics=runs
     )
     fileio.write_text(out / "metrics.json", json.dumps(metrics, indent=2, default=float))
-    fileio.write_text(
-        out / "config.json",
-        json.dumps(
-            {
-                "variant": variant,
-                "preset": preset,
-                "data": [str(r) for r in roots],
-                "folds": folds,
-                "fold": fold,
-                "ensemble": members,
-                "train": asdict(cfg),
-            },
-            indent=2,
-        ),
-    )
+    run = {"variant": variant, "preset": preset, "data": [str(r) for r in roots]}
+    run.update(folds=folds, fold=fold, ensemble=members, train=asdict(cfg))
+    fileio.write_text(out / "config.json", json.dumps(run, indent=2))
     return metrics
 
 
@@ -122,13 +110,12 @@ def check_first_member(
     roots: list[Path],
     variant: str,
     preset: str,
-    cfg: TrainConfig,
-    folds: int | None,
-    fold: int | None,
+    schedule: tuple[TrainConfig, int | None, int | None],
 ) -> None:
     """``ConfigError`` unless the model in ``model_dir`` is what member 0 of this "all"
     ensemble would be: a finished single model of the same data, variant, preset, split and
-    schedule."""
+    schedule (the config, folds and fold)."""
+    cfg, folds, fold = schedule
     if cfg.ensemble_sample != "all":
         raise ConfigError(
             "first_member", "needs --ensemble-sample all (a bootstrap member is no single model)"

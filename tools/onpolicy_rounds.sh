@@ -8,7 +8,8 @@
 # stage's wall-clock seconds go to $RUNS/timing.json: the recipe's cost is their sum.
 # ENSEMBLE=K (1, the recipe: none) adds models/r$ROUNDS_ensK: the last model and K-1 more
 # trained the same way from their own initialisations (`train --ensemble K --ensemble-sample
-# all --first-member`), their calibrated predictions averaged.
+# all --first-member`), their calibrated predictions averaged. THREADS (2): every training's
+# PyTorch threads, fixed so that the weights do not depend on what else runs at its start.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
@@ -23,6 +24,7 @@ ITER=${ITER:-1000}
 FINAL_ITER=${FINAL_ITER:-3000}
 FORCE_SWEEP=${FORCE_SWEEP:-0}
 ENSEMBLE=${ENSEMBLE:-1}
+THREADS=${THREADS:-2}
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -41,7 +43,7 @@ train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0
   rm -f "$B/train_$name.s"
   timed "train_$name" $R train "$@" --variant tactile_vision --preset cpu \
     --iterations "$iterations" --folds 5 --fold 0 --out "$B/models/$name" --no-progress \
-    "${extra[@]}"
+    --threads "$THREADS" "${extra[@]}"
 }
 
 timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed 11 \
@@ -63,7 +65,7 @@ if [ "$ENSEMBLE" -gt 1 ]; then  # the last model's data, schedule and split, K m
   e="r${ROUNDS}_ens$ENSEMBLE"
   timed "train_$e" $R train "${data[@]}" --variant tactile_vision --preset cpu \
     --iterations "$iterations" --folds 5 --fold 0 --ensemble "$ENSEMBLE" --ensemble-sample all \
-    --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --no-progress
+    --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --threads "$THREADS" --no-progress
 fi
 {  # every stage's seconds and their sum
   echo "{"

@@ -97,11 +97,11 @@ def train_ensemble(
     return metrics
 
 
-# What a single model shares with the members of an "all" ensemble it is to be member 0 of.
-_SHARED = (
-    "iterations", "batch_size", "lr", "lr_drop_at", "lr_drop_factor", "optimizer",
-    "weight_decay", "seed", "calib_fraction", "val_fraction", "kinds", "label",
-    "rank_weight", "rank_group",
+# The TrainConfig fields a member of an "all" ensemble may hold apart from the single model it
+# is to be member 0 of (its index, and how its run was resourced); every other field must match.
+_OWN = (
+    "bootstrap", "ensemble_sample", "num_workers", "cache_mib", "eval_every",
+    "checkpoint_every", "precision", "threads",
 )  # fmt: skip
 
 
@@ -125,7 +125,9 @@ def check_first_member(
     saved = json.loads((model_dir / "config.json").read_text())
     train_cfg = saved["train"]
     mine = asdict(cfg)
-    differ = [k for k in _SHARED if json.dumps(train_cfg.get(k)) != json.dumps(mine[k])]
+    differ = [
+        k for k in mine if k not in _OWN and json.dumps(train_cfg.get(k)) != json.dumps(mine[k])
+    ]
     run = {"variant": variant, "preset": preset, "folds": folds, "fold": fold}
     differ += [k for k, v in run.items() if saved.get(k) != v]
     if train_cfg.get("bootstrap", -1) != -1:

@@ -140,3 +140,38 @@ def test_an_episode_after_a_fallback_is_the_learned_policys_again(world):
     assert policy.phase is Phase.FALLEN_BACK
     policy.reset()
     assert policy.phase is Phase.NEW
+
+
+def test_the_planner_scores_each_motion_as_the_workspace_cuts_it():
+    """At the table a model that prefers moving down is asked about the motions that can be
+    run (dz no lower than the table), and commands one; higher up the whole range is free.
+    The training data store the cut motions, so an uncut one is a state-action pair the
+    model never saw."""
+    from regrasp import fields as F
+    from regrasp.sim.config import SimConfig
+
+    z_min = SimConfig().workspace.z_range_m[0]
+    policy = LearnedPolicy(_model(), search=RandomSearch(n_random=300, n_force_sweep=0))
+    seen = []
+
+    class Recorder:  # the scorer: records the vectors, prefers the lowest motion
+        def encode(self, observation):
+            return None
+
+        def member_probabilities(self, state, vectors):
+            seen.append(vectors.copy())
+            return (0.5 - 10.0 * vectors[:, 2])[None, :]
+
+    policy.scorer = Recorder()
+
+    def act_at(z_m):
+        seen.clear()
+        pose = np.array([0.0, 0.0, z_m, 0.0], dtype=np.float32)
+        obs = {F.FORCE: np.array([10.0], dtype=np.float32), F.POSE: pose}
+        return policy.act(obs, np.random.default_rng(0)), np.concatenate(seen)[:, 2]
+
+    action, dz = act_at(z_min + 0.005)  # 5 mm above the lowest pad height
+    assert dz.min() > -0.005 - 1e-5 and (dz < -0.0049).mean() > 0.3  # cut, not dropped
+    assert -0.005 - 1e-5 < action.motion[2] < -0.0049
+    action, dz = act_at(0.10)
+    assert dz.min() < -0.019 and action.motion[2] < -0.019

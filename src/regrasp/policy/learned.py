@@ -95,25 +95,33 @@ class LearnedPolicy:
             force = float(np.mean(self.search.ranges.force_range_n))
         return force
 
+    def executed(self, observation: dict, candidates: np.ndarray) -> np.ndarray:
+        """The candidates (N, 5) as the robot would run them from this observation's pose:
+        each motion cut where it would leave the workspace (the table for z), as every
+        regrasp is (``sim.episode.regrasp``) and as the training data store them."""
+        return self.sim.workspace.clip_motion(observation[F.POSE], candidates)
+
     def score_fn(self, observation: dict, members: bool = False):
         """``score(candidates (N, 5)) -> calibrated success probabilities (N,)`` for this
-        observation, its state encoded once; with ``members`` each ensemble member's, (K, N)
-        (K = 1 for a single model)."""
+        observation, its state encoded once, each candidate scored as it would be run
+        (``executed``); with ``members`` each ensemble member's, (K, N) (K = 1 for a single
+        model)."""
         state = self.scorer.encode(observation)
         pose = np.asarray(observation[F.POSE], dtype=float)
         force_now = self.force_now(observation)
         scored = self.scorer.member_probabilities if members else self.scorer.probabilities
 
         def score(candidates: np.ndarray) -> np.ndarray:
-            return scored(state, action_vectors(candidates, pose, force_now))
+            run = self.executed(observation, candidates)
+            return scored(state, action_vectors(run, pose, force_now))
 
         return score
 
     def bounds(self):
         """The candidates' (low, high) for this decision (None: the whole range). The motions
         this policy commanded since the episode's start are summed (the measured pose lags
-        the commanded one when the pads press on something; a motion the workspace cuts
-        short counts in full, which errs towards the start)."""
+        the commanded one when the pads press on something); each as cut to the workspace
+        from the measured pose (``executed``)."""
         if not self.config.stay_near_start:
             return None
         return start_support_bounds(self.search.ranges, self._moved)
@@ -135,7 +143,7 @@ class LearnedPolicy:
         current = np.array([0.0, 0.0, 0.0, 0.0, self.force_now(observation)])
         score = self.score_fn(observation, members=True)
         decision = self.search.plan(score, rng, current, self.bounds())
-        a = decision.action
+        a = self.executed(observation, decision.action)  # the motion that was scored
         if cfg.stay_near_start:
             self._moved += a[:4]
         self._closes += 1

@@ -128,10 +128,12 @@ class WorkspaceConfig:
         return None
 
     def clip_motion(self, base_pose, motion):
-        """``motion`` (dx, dy, dz, ...) cut so that base_pose + motion stays inside (m)."""
+        """``motion`` (dx, dy, dz, ...; or rows of them) cut so that base_pose + motion stays
+        inside (m); the other numbers unchanged."""
         m = np.array(motion, dtype=float)
         for axis, (lo, hi) in enumerate((self.x_range_m, self.y_range_m, self.z_range_m)):
-            m[axis] = np.clip(m[axis], lo - base_pose[axis] + 1e-6, hi - base_pose[axis] - 1e-6)
+            low, high = lo - base_pose[axis] + 1e-6, hi - base_pose[axis] - 1e-6
+            m[..., axis] = np.clip(m[..., axis], low, high)
         return m
 
 

@@ -9,9 +9,10 @@
 # `make .venv/.installed`:
 #   SCALE=1 RUNS=runs/budget bash tools/branch_budget.sh
 #   SCALE=13 ARMS="k16 k1" RANK=1 GRASPS=5 RUNS=runs/budget30 bash tools/branch_budget.sh
-# ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round with --branches 16
-# (ONPOLICY_TRIALS states, 160 by default: about 8 minutes), a model trained on M's data and
-# it, and that model's evaluations.
+# ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round with --branches
+# ONPOLICY_BRANCHES (16 by default; 1: the paper's own on-policy round, one regrasp a reached
+# state) from ONPOLICY_TRIALS states (160 by default: about 8 minutes at 16 branches), a model
+# trained on M's data and it, and that model's evaluations.
 set -euo pipefail
 R=.venv/bin/regrasp
 B=${RUNS:-runs/budget}
@@ -56,7 +57,8 @@ done
 if [ -n "${ONPOLICY:-}" ]; then  # an on-policy round: the states model ONPOLICY's policy reaches
   o=${ONPOLICY}_onpolicy
   $R collect --objects train --trials "${ONPOLICY_TRIALS:-160}" --workers 2 --seed 12 \
-    --branches 16 --policy "$B/models/$ONPOLICY" --out "$B/data_$o" --no-progress \
+    --branches "${ONPOLICY_BRANCHES:-16}" --policy "$B/models/$ONPOLICY" --out "$B/data_$o" \
+    --no-progress \
     > "$B/$o.collect.log" 2>&1
   extra=()
   if [ -f "$B/models/$o/checkpoint.pt" ]; then extra+=(--resume); fi

@@ -9,10 +9,10 @@
 # `make .venv/.installed`:
 #   SCALE=1 RUNS=runs/budget bash tools/branch_budget.sh
 #   SCALE=13 ARMS="k16 k1" RANK=1 GRASPS=5 RUNS=runs/budget30 bash tools/branch_budget.sh
-# ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round with --branches
-# ONPOLICY_BRANCHES (16 by default; 1: the paper's own on-policy round, one regrasp a reached
-# state) from ONPOLICY_TRIALS states (160 by default: about 8 minutes at 16 branches), a model
-# trained on M's data and it, and that model's evaluations.
+# ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round of ONPOLICY_TRIALS (160 by
+# default: about 8 minutes at 16 branches) with --branches ONPOLICY_BRANCHES: 16 by default,
+# the states M's policy reaches, each branched 16 ways; 1, the paper's own round, a random first
+# grasp and M's regrasp of it. Then a model trained on M's data and it, and its evaluations.
 set -euo pipefail
 R=.venv/bin/regrasp
 B=${RUNS:-runs/budget}
@@ -54,12 +54,11 @@ for p in $ARMS; do  # each protocol's data, models and evaluations before the ne
   done
   models+=("${arm[@]}")
 done
-if [ -n "${ONPOLICY:-}" ]; then  # an on-policy round: the states model ONPOLICY's policy reaches
+if [ -n "${ONPOLICY:-}" ]; then  # an on-policy round of model ONPOLICY's regrasps
   o=${ONPOLICY}_onpolicy
   $R collect --objects train --trials "${ONPOLICY_TRIALS:-160}" --workers 2 --seed 12 \
     --branches "${ONPOLICY_BRANCHES:-16}" --policy "$B/models/$ONPOLICY" --out "$B/data_$o" \
-    --no-progress \
-    > "$B/$o.collect.log" 2>&1
+    --no-progress > "$B/$o.collect.log" 2>&1
   extra=()
   if [ -f "$B/models/$o/checkpoint.pt" ]; then extra+=(--resume); fi
   [ -f "$B/models/$o/metrics.json" ] || $R train "$B/data_${ONPOLICY%_rank}" "$B/data_$o" \

@@ -9,6 +9,7 @@ models_round2/VARIANT/     models retrained on both rounds
 table2/hard_round2/POLICY/ the hard objects again, with the retrained models
 crossval/                  Table 1 (``regrasp crossval --out RUN/crossval``)
 min_force/ analyses/ episode.gif demo.json report.md report.html
+learning_curve.png         an equal-budget or on-policy-rounds folder's curve
 """
 
 from __future__ import annotations
@@ -65,6 +66,10 @@ class RunLayout:
     @property
     def episode_video(self) -> Path:
         return self.root / "episode.gif"
+
+    @property
+    def learning_curve(self) -> Path:
+        return self.root / "learning_curve.png"
 
     @property
     def demo_meta(self) -> Path:

@@ -5,7 +5,8 @@ summary and example grid (``data/``), the trained models' held-out metrics
 (``models/VARIANT/metrics.json``, ``models_round2/``), Table 1 (``crossval/table1.md``),
 Table 2 per object set (``table2/SET/POLICY/metrics.json``, one folder per policy), the
 minimum-force experiment (``min_force/``), the analyses figures (``analyses/``) and a recorded
-episode (``episode.gif``).
+episode (``episode.gif``); in an equal-budget or on-policy-rounds folder (``budget.json``,
+``timing.json``), the learning curve (``learning_curve.png``, regrasp.evaluate.learning_curve).
 """
 
 from __future__ import annotations
@@ -225,6 +226,29 @@ def _comparison(run: Path) -> list[str]:
     return ["## In short", "", "Set averages, best first:", "", *out, ""] if out else []
 
 
+def _learning_curve_section(run: Path) -> list[str]:
+    """Regret, ranking AUC and Table 2 against minutes of collection, where the run has them."""
+    from regrasp.evaluate import learning_curve
+
+    if not learning_curve.is_source(run):
+        return []
+    curves = learning_curve.curves_of([run])
+    if not any(p.get("table2") is not None for points in curves.values() for p in points):
+        return []  # nothing evaluated yet
+    png = learning_curve.plot(curves, RunLayout(run).learning_curve)
+    return [
+        "## Learning curve",
+        "",
+        "Against the minutes of collection on 2 cores: the oracle's first-choice regret "
+        "and within-state ranking AUC, and Table 2 with the paper's recipe (means of easy "
+        "and hard; the cylinder baseline as a line).",
+        "",
+        learning_curve.markdown(curves),
+        f"![regret, ranking AUC and Table 2 against minutes]({png.relative_to(run)})",
+        "",
+    ]
+
+
 def build_markdown(run: Path) -> str:
     run = Path(run)
     layout = RunLayout(run)
@@ -253,6 +277,7 @@ def build_markdown(run: Path) -> str:
             rel = diagrams[0].relative_to(run)
             parts += [f"![reliability, tactile + vision, {rel.parent.name}]({rel})", ""]
     parts += _table2_sections(run)
+    parts += _learning_curve_section(run)
     parts += _min_force_section(run)
     parts += _analyses_section(run)
     if layout.episode_video.is_file():
@@ -265,7 +290,9 @@ def build_markdown(run: Path) -> str:
             "",
         ]
     if len(parts) == 2:
-        raise FileNotFoundError(f"{run}: nothing to report (no data/, crossval/ or table2/)")
+        raise FileNotFoundError(
+            f"{run}: nothing to report (no data/, crossval/, table2/ or learning curve)"
+        )
     return "\n".join(parts)
 
 

@@ -94,6 +94,20 @@ def test_bad_points_file_is_refused_by_name(tmp_path, content, message):
         curves_of([bad])
 
 
+@pytest.mark.parametrize(
+    "name, content, message",
+    [
+        ("budget.json", "{}", "scale must be a positive number"),
+        ("budget.json", '{"scale": true}', "scale must be a positive number"),
+        ("timing.json", "{trunc", "timing.json: cannot be read as JSON"),
+    ],
+)
+def test_bad_folder_files_are_refused_by_name(tmp_path, name, content, message):
+    (tmp_path / name).write_text(content)
+    with pytest.raises(ConfigError, match=message):
+        curves_of([tmp_path])
+
+
 def test_a_folder_of_neither_kind_is_refused(tmp_path):
     with pytest.raises(ConfigError, match="neither a points .json nor a folder"):
         curves_of([tmp_path])

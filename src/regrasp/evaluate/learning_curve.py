@@ -38,6 +38,13 @@ PANELS = (
 Curves = dict[str, list[dict]]
 
 
+def _read_json(path: Path):
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise ConfigError("source", f"{path}: cannot be read as JSON ({e})") from e
+
+
 def _mean(values: list[float | None]) -> float | None:
     kept = [v for v in values if v is not None]
     return sum(kept) / len(kept) if kept else None
@@ -45,14 +52,12 @@ def _mean(values: list[float | None]) -> float | None:
 
 def _table2(folder: Path, model: str) -> float | None:
     paths = [folder / f"table2_{model}" / s / "metrics.json" for s in SETS]
-    return _mean(
-        [json.loads(p.read_text())["overall"]["set_average"] for p in paths if p.is_file()]
-    )
+    return _mean([_read_json(p)["overall"]["set_average"] for p in paths if p.is_file()])
 
 
 def _replay(oracle: Path) -> dict[str, float | None]:
     """The oracle's first-choice regret and within-state ranking AUC, means of the sets."""
-    sets = json.loads(oracle.read_text())["sets"]
+    sets = _read_json(oracle)["sets"]
     found = [sets[s] for s in SETS if s in sets]
     return {k: _mean([one.get(k) for one in found]) for k in ("regret", "ranking_auc")}
 
@@ -60,7 +65,7 @@ def _replay(oracle: Path) -> dict[str, float | None]:
 def rounds_points(folder: Path) -> Curves:
     """One onpolicy_rounds.sh folder: per round r, the minutes of collection up to it and
     Table 2 of model r (its oracle's regret and AUC where replayed), and the baseline."""
-    timing = json.loads((folder / TIMING_FILE).read_text())
+    timing = _read_json(folder / TIMING_FILE)
     points, seconds, r = [], 0.0, 0
     while f"collect_r{r}" in timing:
         seconds += timing[f"collect_r{r}"]
@@ -79,7 +84,11 @@ def rounds_points(folder: Path) -> Curves:
 
 def budget_points(folder: Path) -> Curves:
     """One branch_budget.sh folder: per replayed model, minutes, regret, AUC and Table 2."""
-    minutes = json.loads((folder / BUDGET_FILE).read_text())["scale"] * MINUTES_PER_SCALE
+    budget = _read_json(folder / BUDGET_FILE)
+    scale = budget.get("scale") if isinstance(budget, dict) else None
+    if isinstance(scale, bool) or not isinstance(scale, int | float) or scale <= 0:
+        raise ConfigError("source", f"{folder / BUDGET_FILE}: scale must be a positive number")
+    minutes = scale * MINUTES_PER_SCALE
     curves: Curves = {}
     for oracle in sorted(folder.glob("oracle_*/oracle.json")):
         model = oracle.parent.name.removeprefix("oracle_")
@@ -106,12 +115,9 @@ def curves_of(sources: Iterable[Path]) -> Curves:
     curves: Curves = {}
     for source in map(Path, sources):
         if source.suffix == ".json":
-            try:
-                found = json.loads(source.read_text())
-            except (OSError, json.JSONDecodeError) as e:
-                raise ConfigError("points", f"{source}: cannot be read as JSON ({e})") from e
+            found = _read_json(source)
             if not isinstance(found, dict) or not all(isinstance(v, list) for v in found.values()):
-                raise ConfigError("points", f"{source}: must map each model to a list of points")
+                raise ConfigError("source", f"{source}: must map each model to a list of points")
         elif (source / TIMING_FILE).is_file():
             found = rounds_points(source)
         elif (source / BUDGET_FILE).is_file():

@@ -10,8 +10,9 @@ A source is one of:
 - a ``tools/onpolicy_rounds.sh`` folder (``timing.json``): one point per round's model (curve
   ``onpolicy_rounds``), its minutes the collections up to that round, and the baseline on its
   placements (``cylinder_rounds``, dotted);
-- a ``.json`` file of points recorded from a run whose folder is gone, as ``curves_json``
-  writes them: ``{model: [{"minutes": ..., "table2": ..., "regret": ..., ...}]}``.
+- a ``.json`` file of points recorded from a run whose folder is gone, as
+  ``tools/budget_figure.py --json`` writes ``curves_of``'s result: ``{model: [{"minutes": ...,
+  "table2": ..., "regret": ..., ...}]}``.
 """
 
 from __future__ import annotations
@@ -82,6 +83,15 @@ def rounds_points(folder: Path) -> Curves:
     return curves
 
 
+def _round_minutes(folder: Path, model: str) -> float:
+    """An on-policy model's own round of collection, from its log ("... in N s"); else 0."""
+    log = folder / f"{model}.collect.log"
+    if not model.endswith("_onpolicy") or not log.is_file():
+        return 0.0
+    found = re.search(r" in (\d+) s", log.read_text())
+    return float(found.group(1)) / 60 if found else 0.0
+
+
 def budget_points(folder: Path) -> Curves:
     """One branch_budget.sh folder: per replayed model, minutes, regret, AUC and Table 2."""
     budget = _read_json(folder / BUDGET_FILE)
@@ -92,12 +102,10 @@ def budget_points(folder: Path) -> Curves:
     curves: Curves = {}
     for oracle in sorted(folder.glob("oracle_*/oracle.json")):
         model = oracle.parent.name.removeprefix("oracle_")
-        extra_min = 0.0  # an on-policy round's own collection, from its log ("... in N s")
-        log = folder / f"{model}.collect.log"
-        found = re.search(r" in (\d+) s", log.read_text()) if log.is_file() else None
-        if model.endswith("_onpolicy") and found:
-            extra_min = float(found.group(1)) / 60
-        point = {"minutes": minutes + extra_min, "table2": _table2(folder, model)}
+        point = {
+            "minutes": minutes + _round_minutes(folder, model),
+            "table2": _table2(folder, model),
+        }
         curves[model] = [{**point, **_replay(oracle)}]
     cylinder = _table2(folder, "cylinder")
     if cylinder is not None:

@@ -8,8 +8,9 @@
 # stage's wall-clock seconds go to $RUNS/timing.json: the recipe's cost is their sum.
 # ENSEMBLE=K (1, the recipe: none) adds models/r$ROUNDS_ensK: the last model and K-1 more
 # trained the same way from their own initialisations (`train --ensemble K --ensemble-sample
-# all --first-member`), their calibrated predictions averaged. THREADS (2): every training's
-# PyTorch threads, fixed so that the weights do not depend on what else runs at its start.
+# all --first-member`), their calibrated predictions averaged; ENSEMBLE_SAMPLE=seeds (all)
+# gives each member its own batch order and crops too (models/r$ROUNDS_seedsK: retrainings
+# of the same splits). THREADS (2): every training's PyTorch threads, fixed so that the weights do not depend on what else runs at its start.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
@@ -24,6 +25,7 @@ ITER=${ITER:-1000}
 FINAL_ITER=${FINAL_ITER:-3000}
 FORCE_SWEEP=${FORCE_SWEEP:-0}
 ENSEMBLE=${ENSEMBLE:-1}
+ENSEMBLE_SAMPLE=${ENSEMBLE_SAMPLE:-all}
 THREADS=${THREADS:-2}
 mkdir -p "$B/models"
 
@@ -63,8 +65,10 @@ for r in $(seq 1 "$ROUNDS"); do
 done
 if [ "$ENSEMBLE" -gt 1 ]; then  # the last model's data, schedule and split, K members
   e="r${ROUNDS}_ens$ENSEMBLE"
+  [ "$ENSEMBLE_SAMPLE" = seeds ] && e="r${ROUNDS}_seeds$ENSEMBLE"
   timed "train_$e" $R train "${data[@]}" --variant tactile_vision --preset cpu \
-    --iterations "$iterations" --folds 5 --fold 0 --ensemble "$ENSEMBLE" --ensemble-sample all \
+    --iterations "$iterations" --folds 5 --fold 0 --ensemble "$ENSEMBLE" \
+    --ensemble-sample "$ENSEMBLE_SAMPLE" \
     --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --threads "$THREADS" --no-progress
 fi
 {  # every stage's seconds and their sum

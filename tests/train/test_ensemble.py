@@ -129,6 +129,39 @@ def test_an_all_objects_ensemble_keeps_the_single_model_as_member_0(small_datase
     assert saved["ensemble_sample"] == "all"
 
 
+def test_a_seeds_member_is_a_retraining_of_the_same_splits(small_dataset, tmp_path):
+    """``ensemble_sample="seeds"``: a finished single model is member 0; member 1 has the
+    single model's splits and the initialisation of an "all" member 1, but its own batch
+    order and crops, so its weights are not the "all" member's."""
+    from regrasp.train.loop import train
+
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3)
+    train(small_dataset, tmp_path / "single", "tactile_vision", "tiny", cfg, progress=False)
+    for sample in ("all", "seeds"):
+        train_ensemble(
+            small_dataset,
+            tmp_path / sample,
+            "tactile_vision",
+            "tiny",
+            replace(cfg, ensemble_sample=sample),
+            2,
+            progress=False,
+            first_member=tmp_path / "single" if sample == "seeds" else None,
+        )
+    all1, seeds1 = (
+        model_from_checkpoint(load_checkpoint(tmp_path / s / "member1")) for s in ("all", "seeds")
+    )
+    pairs = zip(all1.parameters(), seeds1.parameters(), strict=True)
+    assert not all(torch.equal(x, y) for x, y in pairs)
+    splits = [
+        json.loads((tmp_path / s / "splits.json").read_text())["trial_keys"]
+        for s in ("single", "all/member1", "seeds/member1")
+    ]
+    assert splits[0] == splits[1] == splits[2]
+    assert replace(cfg, ensemble_sample="seeds", bootstrap=1).draw_seed != cfg.seed
+    assert replace(cfg, ensemble_sample="all", bootstrap=1).draw_seed == cfg.seed
+
+
 def test_a_trained_model_becomes_member_0_only_if_it_is_what_member_0_would_be(
     small_dataset, tmp_path
 ):
@@ -168,7 +201,7 @@ def _members(out):
 
 
 def test_ensemble_sample_is_checked(tmp_path, capsys):
-    with pytest.raises(ConfigError, match="ensemble_sample must be one of bootstrap, all"):
+    with pytest.raises(ConfigError, match="ensemble_sample must be one of bootstrap, all, seeds"):
         replace(TRAIN_PRESETS["tiny"], ensemble_sample="half")
     assert main(["train", "x", "--ensemble-sample", "all", "--out", str(tmp_path / "o")]) == 2
     assert "--ensemble-sample needs --ensemble K" in capsys.readouterr().err

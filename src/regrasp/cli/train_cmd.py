@@ -46,13 +46,14 @@ def add_parser(sub) -> None:
         default=None,
         choices=list(ENSEMBLE_SAMPLES),
         help="bootstrap (the default): each member on a bootstrap of the training objects; "
-        "all: each on all of them from its own initialisation, member 0 the single model",
+        "all: each on all of them from its own initialisation, member 0 the single model; "
+        "seeds: as all, each with its own batch order and crops too",
     )
     p.add_argument(
         "--first-member",
         type=Path,
         default=None,
-        help="with --ensemble-sample all: member 0 is this finished model (of the same "
+        help="with --ensemble-sample all or seeds: member 0 is this finished model (of the same "
         "data, split and schedule), copied instead of trained again",
     )
     add_training_options(p)

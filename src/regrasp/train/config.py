@@ -9,7 +9,7 @@ from regrasp import fields as F
 from regrasp.data.schema import KINDS
 from regrasp.errors import ConfigError
 
-ENSEMBLE_SAMPLES = ("bootstrap", "all")
+ENSEMBLE_SAMPLES = ("bootstrap", "all", "seeds")
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,8 @@ class TrainConfig:
     # An ensemble member's index (train.ensemble); -1: a single model. How a member differs
     # (ENSEMBLE_SAMPLES): "bootstrap", it trains on a bootstrap sample of the training objects
     # and calibrates on those it never drew; "all", it trains and calibrates on the single
-    # model's splits from its own initialisation (member 0 is the single model itself).
+    # model's splits from its own initialisation (member 0 is the single model itself);
+    # "seeds", as "all" with its own batch order and random crops too (``draw_seed``).
     bootstrap: int = -1
     ensemble_sample: str = "bootstrap"
     val_fraction: float = 0.1  # of all trials, when no fold is given
@@ -60,9 +61,17 @@ class TrainConfig:
     @property
     def init_seed(self) -> int:
         """The seed of the network's initialisation: the single model's for a single model
-        and for member 0 of an "all" ensemble, every other member its own."""
+        and for member 0 of an "all" or "seeds" ensemble, every other member its own."""
         member = self.bootstrap + 1 if self.ensemble_sample == "bootstrap" else self.bootstrap
         return self.seed + 7919 * max(member, 0)
+
+    @property
+    def draw_seed(self) -> int:
+        """The seed of the batch order, the random crops and the normalisation sample: the
+        run's ``seed`` (which also draws the splits), a "seeds" member's own from member 1."""
+        if self.ensemble_sample == "seeds" and self.bootstrap > 0:
+            return self.seed + 7919 * self.bootstrap
+        return self.seed
 
     def __post_init__(self) -> None:
         if self.ensemble_sample not in ENSEMBLE_SAMPLES:

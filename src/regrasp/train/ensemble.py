@@ -5,11 +5,12 @@ run under ``out/member{i}`` (resumable) with ``TrainConfig.bootstrap = i``. With
 its own initialisation, and fits its Platt scaling on the calibration split plus the
 training objects it never drew -- objects it never saw, as the validation objects are. With
 "all" it trains and calibrates on the single model's splits from its own initialisation;
-member 0 is then the single model, weight for weight, so a trained model copied to
-``out/member0`` is reused as it is. The validation split (objects held out by the fold) is
-the same for all. ``out/checkpoint.pt``
-holds all members; ``out/metrics.json`` the ensemble's validation metrics (the mean of the
-members' calibrated probabilities) beside each member's.
+with "seeds" also with its own batch order and random crops (``TrainConfig.draw_seed``: a
+retraining of the same splits). Member 0 is then the single model, weight for weight, so a
+trained model copied to ``out/member0`` is reused as it is. The validation split (objects
+held out by the fold) is the same for all. ``out/checkpoint.pt`` holds all members;
+``out/metrics.json`` the ensemble's validation metrics (the mean of the members' calibrated
+probabilities) beside each member's.
 """
 
 from __future__ import annotations
@@ -57,7 +58,8 @@ def train_ensemble(
 ) -> dict[str, Any]:
     """Train (or finish) ``members`` members, combine them, measure the ensemble. With
     ``first_member`` (a finished single model of this data, variant, preset, split and
-    schedule; "all" ensembles only) member 0 is a copy of it instead of a new training."""
+    schedule; "all" and "seeds" ensembles only) member 0 is a copy of it instead of a new
+    training."""
     if members < 2:
         raise ConfigError("ensemble", f"must be at least 2 members, got {members}")
     roots, out = dataset_roots(data), Path(out)
@@ -116,9 +118,10 @@ def check_first_member(
     ensemble would be: a finished single model of the same data, variant, preset, split and
     schedule (the config, folds and fold)."""
     cfg, folds, fold = schedule
-    if cfg.ensemble_sample != "all":
+    if cfg.ensemble_sample == "bootstrap":
         raise ConfigError(
-            "first_member", "needs --ensemble-sample all (a bootstrap member is no single model)"
+            "first_member",
+            "needs --ensemble-sample all or seeds (a bootstrap member is no single model)",
         )
     if not (model_dir / "metrics.json").is_file():
         raise ConfigError("first_member", f"{model_dir} holds no finished training")

@@ -218,12 +218,13 @@ def _sampler(run: Run, end: int) -> tuple[torch.utils.data.Sampler, np.ndarray |
     """The paper's batches, or with the ranking term state-grouped ones and each training
     example's state group."""
     cfg, n = run.cfg, len(run.splits["train"])
+    seed = cfg.draw_seed
     if cfg.rank_weight == 0:
-        batches = IterationBatches(n, cfg.batch_size, cfg.seed, run.start, end, run.rank, run.world)
+        batches = IterationBatches(n, cfg.batch_size, seed, run.start, end, run.rank, run.world)
         return batches, None
     groups = state_groups(run.splits["train"])  # checked by train() before anything was written
     batches = StateBatches(
-        groups, cfg.batch_size, cfg.rank_group, cfg.seed, run.start, end, run.rank, run.world
+        groups, cfg.batch_size, cfg.rank_group, seed, run.start, end, run.rank, run.world
     )
     return batches, groups
 
@@ -252,8 +253,8 @@ def _truncate_log(path: Path, last_iteration: int) -> None:
 
 
 def _step(run: Run, batch: dict, it: int) -> float:
-    """One optimisation step on a batch; the random crops are seeded by (seed, iteration)."""
-    gen = torch.Generator().manual_seed(run.cfg.seed * 1_000_003 + it)
+    """One optimisation step on a batch; the random crops are seeded by (draw seed, iteration)."""
+    gen = torch.Generator().manual_seed(run.cfg.draw_seed * 1_000_003 + it)
     cfg = run.cfg
     loss = train_step(run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight)
     run.sched.step()

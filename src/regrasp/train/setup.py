@@ -193,7 +193,7 @@ def build_run(
     else:
         if pretrained:
             load_pretrained(model, pretrained)
-        fit_normalization(model, splits["train"], cfg.seed)
+        fit_normalization(model, splits["train"], cfg.draw_seed)
     model.to(device, memory_format=torch.channels_last)  # oneDNN's fast convolution layout
     net = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
     opt = optimizer(cfg, net.parameters())

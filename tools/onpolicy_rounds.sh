@@ -10,7 +10,8 @@
 # trained the same way from their own initialisations (`train --ensemble K --ensemble-sample
 # all --first-member`), their calibrated predictions averaged; ENSEMBLE_SAMPLE=seeds (all)
 # gives each member its own batch order and crops too (models/r$ROUNDS_seedsK: retrainings
-# of the same splits). THREADS (2): every training's PyTorch threads, fixed so that the weights do not depend on what else runs at its start.
+# of the same splits). THREADS (2): every training's PyTorch threads, fixed so that the
+# weights do not depend on what else runs at its start.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh

@@ -205,3 +205,24 @@ def test_ensemble_sample_is_checked(tmp_path, capsys):
         replace(TRAIN_PRESETS["tiny"], ensemble_sample="half")
     assert main(["train", "x", "--ensemble-sample", "all", "--out", str(tmp_path / "o")]) == 2
     assert "--ensemble-sample needs --ensemble K" in capsys.readouterr().err
+
+
+def test_an_ensemble_reports_its_within_state_ranking(branched_dataset, ensemble_dir, tmp_path):
+    """The mean prediction's within-state AUC, over the same held-out branch pairs as its
+    members'; NaN on unbranched data."""
+    cfg = replace(TRAIN_PRESETS["tiny"], iterations=3, ensemble_sample="seeds")
+    m = train_ensemble(
+        branched_dataset,
+        tmp_path / "e",
+        "tactile_vision",
+        "tiny",
+        cfg,
+        2,
+        folds=2,
+        fold=1,
+        progress=False,
+    )
+    pairs = [r["val_within_state_pairs"] for r in m["member_metrics"]]
+    assert m["val_within_state_pairs"] == pairs[0] == pairs[1] > 0
+    assert 0.0 <= m["val_within_state_auc"] <= 1.0
+    assert np.isnan(json.loads((ensemble_dir / "metrics.json").read_text())["val_within_state_auc"])

@@ -40,6 +40,7 @@ from regrasp.train.metrics import (
     roc_auc,
     sigmoid,
 )
+from regrasp.train.ranking import state_groups, within_state_auc
 
 MEMBER_DIR = "member{}"
 
@@ -157,12 +158,16 @@ def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str
         raw.append(sigmoid(logits))
     p, p_raw = np.mean(probs, axis=0), np.mean(raw, axis=0)
     reliability_diagram(labels, p_raw, p, out / "reliability.png")
+    ranked, pairs = within_state_auc(p, labels, state_groups(val))
     return {
         "val_accuracy": accuracy(p, labels),
         "val_auc": roc_auc(p, labels),
         "ece_before": expected_calibration_error(p_raw, labels),
         "ece_after": expected_calibration_error(p, labels),
         "member_spread_mean": float(np.std(probs, axis=0).mean()),
+        # the branches of one held-out state ordered right by the mean (NaN: none branched)
+        "val_within_state_auc": ranked,
+        "val_within_state_pairs": pairs,
         "chance": float(max(labels.mean(), 1 - labels.mean())),
         "n_val": len(labels),
     }

@@ -3,8 +3,9 @@
 Splits: with ``folds``/``fold`` the test fold's objects are held out (the paper's K-fold by
 object) and evaluated; otherwise 10% of the trials are. From the training trials another ~10%
 is held out to fit Platt scaling. Splitting is by trial, so a trial's augmented examples never
-straddle two splits. The batch order and the random crops are functions of (seed, iteration),
-so a resumed run continues exactly as the uninterrupted one would have.
+straddle two splits. The batch order and the random crops are functions of (draw seed,
+iteration; ``TrainConfig.draw_seed``), so a resumed run continues exactly as the
+uninterrupted one would have.
 
 Distributed: run under ``torchrun --nproc_per_node N``; every rank trains on its own share of
 each step's examples, DistributedDataParallel averages the gradients (gloo on CPU, nccl on

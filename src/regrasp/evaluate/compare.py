@@ -1,4 +1,4 @@
-"""Two policies compared on the same placements (``regrasp compare A B``).
+"""Two policies compared on the same placements (``regrasp compare A B [--and A2 B2 ...]``).
 
 ``evaluate`` seeds episode t of object o by (seed, o, t): two evaluations with the same
 objects, seed and grasps per object place every object alike, so their episodes pair up one
@@ -42,9 +42,9 @@ def _keyed(episodes: list[dict[str, Any]]) -> dict[tuple[str, int], bool]:
     return keyed
 
 
-def paired_difference(a: Path, b: Path) -> dict[str, Any]:
-    """Success of ``a`` minus success of ``b`` over the placements both ran, with the 95%
-    interval of the paired mean; refused when the evaluations placed objects differently."""
+def _paired(a: Path, b: Path) -> tuple[dict[str, Any], dict[tuple[str, int], tuple[int, int]]]:
+    """(a's config, (a's success, b's) under each placement both ran); refused when the
+    evaluations placed objects differently."""
     (config_a, eps_a), (config_b, eps_b) = _evaluation(a), _evaluation(b)
     for key in ("seed", "objects", "sim_config"):
         if config_a.get(key) != config_b.get(key):
@@ -56,19 +56,42 @@ def paired_difference(a: Path, b: Path) -> dict[str, Any]:
     both = sorted(set(ka) & set(kb))
     if not both:
         raise RegraspError(f"{a} and {b} share no placement")
-    diffs = [int(ka[k]) - int(kb[k]) for k in both]
+    return config_a, {k: (int(ka[k]), int(kb[k])) for k in both}
+
+
+def paired_difference(a: Path, b: Path) -> dict[str, Any]:
+    """Success of ``a`` minus success of ``b`` over the placements both ran, with the 95%
+    interval of the paired mean; refused when the evaluations placed objects differently."""
+    return {"a": str(a), "b": str(b), **pooled_difference([(a, b)])}
+
+
+def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
+    """The mean over ``pairs`` (A, B) of A's success minus B's, placement by placement, over
+    the placements every pair ran, with the 95% interval over those placements: one option
+    against another across several trainings of each (one pair a training). One pair: its
+    paired difference. Refused when any two evaluations placed objects differently."""
+    paired = [_paired(a, b) for a, b in pairs]
+    first = paired[0][0]
+    for (a, _), (config, _) in zip(pairs[1:], paired[1:], strict=True):
+        for key in ("seed", "objects", "sim_config"):
+            if config.get(key) != first.get(key):
+                raise RegraspError(f"{pairs[0][0]} and {a} differ in {key}: they do not pair")
+    keys = sorted(set.intersection(*(set(p) for _, p in paired)))
+    if not keys:
+        raise RegraspError("the pairs share no placement")
+    rates = [[sum(p[k][i] for k in keys) / len(keys) for _, p in paired] for i in (0, 1)]
+    diffs = [sum(p[k][0] - p[k][1] for _, p in paired) / len(paired) for k in keys]
     n = len(diffs)
     mean = sum(diffs) / n
     var = sum((d - mean) ** 2 for d in diffs) / (n - 1) if n > 1 else float("nan")
     half = Z_95 * math.sqrt(var / n) if n > 1 else float("nan")
     return {
-        "a": str(a),
-        "b": str(b),
-        "objects": config_a.get("objects"),
+        "objects": paired[0][0].get("objects"),
+        "pairs": len(pairs),
         "placements": n,
-        "objects_paired": len({k[0] for k in both}),
-        "success_a": sum(ka[k] for k in both) / n,
-        "success_b": sum(kb[k] for k in both) / n,
+        "objects_paired": len({k[0] for k in keys}),
+        "success_a": sum(rates[0]) / len(pairs),
+        "success_b": sum(rates[1]) / len(pairs),
         "difference": mean,
         "low": mean - half,
         "high": mean + half,
@@ -79,6 +102,7 @@ def difference_line(d: dict[str, Any]) -> str:
     """One line: the two rates, the paired difference in points and its 95% interval."""
     return (
         f"{d['objects']}: {d['success_a']:.1%} against {d['success_b']:.1%} over "
-        f"{d['placements']} paired placements ({d['objects_paired']} objects): "
+        f"{d['placements']} paired placements ({d['objects_paired']} objects"
+        f"{f', the mean of {n} pairs' if (n := d.get('pairs', 1)) > 1 else ''}): "
         f"{100 * d['difference']:+.1f} points [{100 * d['low']:+.1f}, {100 * d['high']:+.1f}]"
     )

@@ -19,6 +19,8 @@ from regrasp.errors import RegraspError
 from regrasp.evaluate.run import CONFIG_FILE
 
 Z_95 = 1.96
+# What two evaluations must share for their placements to pair.
+PAIRING_KEYS = ("seed", "objects", "sim_config")
 
 
 def _evaluation(folder: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
@@ -46,7 +48,7 @@ def _paired(a: Path, b: Path) -> tuple[dict[str, Any], dict[tuple[str, int], tup
     """(a's config, (a's success, b's) under each placement both ran); refused when the
     evaluations placed objects differently."""
     (config_a, eps_a), (config_b, eps_b) = _evaluation(a), _evaluation(b)
-    for key in ("seed", "objects", "sim_config"):
+    for key in PAIRING_KEYS:
         if config_a.get(key) != config_b.get(key):
             raise RegraspError(
                 f"{a} and {b} differ in {key} ({config_a.get(key)!r} against "
@@ -73,7 +75,7 @@ def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
     paired = [_paired(a, b) for a, b in pairs]
     first = paired[0][0]
     for (a, _), (config, _) in zip(pairs[1:], paired[1:], strict=True):
-        for key in ("seed", "objects", "sim_config"):
+        for key in PAIRING_KEYS:
             if config.get(key) != first.get(key):
                 raise RegraspError(f"{pairs[0][0]} and {a} differ in {key}: they do not pair")
     keys = sorted(set.intersection(*(set(p) for _, p in paired)))
@@ -86,7 +88,7 @@ def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
     var = sum((d - mean) ** 2 for d in diffs) / (n - 1) if n > 1 else float("nan")
     half = Z_95 * math.sqrt(var / n) if n > 1 else float("nan")
     return {
-        "objects": paired[0][0].get("objects"),
+        "objects": first.get("objects"),
         "pairs": len(pairs),
         "placements": n,
         "objects_paired": len({k[0] for k in keys}),

@@ -44,16 +44,21 @@ def _keyed(episodes: list[dict[str, Any]]) -> dict[tuple[str, int], bool]:
     return keyed
 
 
-def _paired(a: Path, b: Path) -> tuple[dict[str, Any], dict[tuple[str, int], tuple[int, int]]]:
-    """(a's config, (a's success, b's) under each placement both ran); refused when the
-    evaluations placed objects differently."""
-    (config_a, eps_a), (config_b, eps_b) = _evaluation(a), _evaluation(b)
+def _check_pairing(a: Path, config_a: dict[str, Any], b: Path, config_b: dict[str, Any]) -> None:
+    """Refused when the evaluations ``a`` and ``b`` placed objects differently."""
     for key in PAIRING_KEYS:
         if config_a.get(key) != config_b.get(key):
             raise RegraspError(
                 f"{a} and {b} differ in {key} ({config_a.get(key)!r} against "
                 f"{config_b.get(key)!r}): their placements do not pair"
             )
+
+
+def _paired(a: Path, b: Path) -> tuple[dict[str, Any], dict[tuple[str, int], tuple[int, int]]]:
+    """(a's config, (a's success, b's) under each placement both ran); refused when the
+    evaluations placed objects differently."""
+    (config_a, eps_a), (config_b, eps_b) = _evaluation(a), _evaluation(b)
+    _check_pairing(a, config_a, b, config_b)
     ka, kb = _keyed(eps_a), _keyed(eps_b)
     both = sorted(set(ka) & set(kb))
     if not both:
@@ -75,13 +80,12 @@ def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
     paired = [_paired(a, b) for a, b in pairs]
     first = paired[0][0]
     for (a, _), (config, _) in zip(pairs[1:], paired[1:], strict=True):
-        for key in PAIRING_KEYS:
-            if config.get(key) != first.get(key):
-                raise RegraspError(f"{pairs[0][0]} and {a} differ in {key}: they do not pair")
+        _check_pairing(pairs[0][0], first, a, config)
     keys = sorted(set.intersection(*(set(p) for _, p in paired)))
     if not keys:
         raise RegraspError("the pairs share no placement")
-    rates = [[sum(p[k][i] for k in keys) / len(keys) for _, p in paired] for i in (0, 1)]
+    cells = len(keys) * len(pairs)
+    success = [sum(p[k][i] for _, p in paired for k in keys) / cells for i in (0, 1)]
     diffs = [sum(p[k][0] - p[k][1] for _, p in paired) / len(paired) for k in keys]
     n = len(diffs)
     mean = sum(diffs) / n
@@ -92,8 +96,8 @@ def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
         "pairs": len(pairs),
         "placements": n,
         "objects_paired": len({k[0] for k in keys}),
-        "success_a": sum(rates[0]) / len(pairs),
-        "success_b": sum(rates[1]) / len(pairs),
+        "success_a": success[0],
+        "success_b": success[1],
         "difference": mean,
         "low": mean - half,
         "high": mean + half,
@@ -102,9 +106,10 @@ def pooled_difference(pairs: list[tuple[Path, Path]]) -> dict[str, Any]:
 
 def difference_line(d: dict[str, Any]) -> str:
     """One line: the two rates, the paired difference in points and its 95% interval."""
+    pairs = d.get("pairs", 1)
+    pooled = f", the mean of {pairs} pairs" if pairs > 1 else ""
     return (
         f"{d['objects']}: {d['success_a']:.1%} against {d['success_b']:.1%} over "
-        f"{d['placements']} paired placements ({d['objects_paired']} objects"
-        f"{f', the mean of {n} pairs' if (n := d.get('pairs', 1)) > 1 else ''}): "
+        f"{d['placements']} paired placements ({d['objects_paired']} objects{pooled}): "
         f"{100 * d['difference']:+.1f} points [{100 * d['low']:+.1f}, {100 * d['high']:+.1f}]"
     )

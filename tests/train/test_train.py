@@ -206,6 +206,32 @@ def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
     assert data is ds and workers == 2
 
 
+
+def test_the_progress_figure_reads_a_fixed_sample_and_changes_no_weight(small_dataset, tmp_path):
+    import numpy as np
+
+    from regrasp.data.dataset import GraspDataset
+    from regrasp.train.loop import progress_sample
+
+    ds = GraspDataset(small_dataset)
+    assert progress_sample(ds, 0, 0) is ds and progress_sample(ds, len(ds), 0) is ds
+    few = progress_sample(ds, 5, 0)
+    rows = [ds._rows.index(r) for r in few._rows]
+    assert len(few) == 5 and rows == sorted(set(rows))  # distinct examples, in the split's order
+    assert few._rows == progress_sample(ds, 5, 0)._rows != progress_sample(ds, 5, 1)._rows
+    np.testing.assert_array_equal(few.labels, ds.labels[rows])
+
+    cfg = replace(CFG, iterations=4, eval_every=2)
+    train(small_dataset, tmp_path / "all", "tactile", "tiny", cfg, progress=False)
+    sampled = replace(cfg, progress_val_examples=2)
+    train(small_dataset, tmp_path / "two", "tactile", "tiny", sampled, progress=False)
+    a = load_checkpoint(tmp_path / "all")["model"]
+    b = load_checkpoint(tmp_path / "two")["model"]
+    for k in a:
+        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
+    logged = [(tmp_path / d / "log.csv").read_text().splitlines()[2] for d in ("all", "two")]
+    assert logged[0].split(",")[:3] == logged[1].split(",")[:3]  # same iteration, loss, lr
+    assert float(logged[1].split(",")[3]) in (0.0, 0.5, 1.0)  # the accuracy of 2 examples
 def test_bf16_training_step_is_autocast_and_close_to_float32():
     """bf16 steps differ from float32 (autocast engaged) but only by bfloat16 rounding; the
     weights and the loss stay float32."""

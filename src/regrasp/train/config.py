@@ -37,6 +37,11 @@ class TrainConfig:
     ensemble_sample: str = "bootstrap"
     val_fraction: float = 0.1  # of all trials, when no fold is given
     eval_every: int = 500
+    # The log's validation accuracy every eval_every iterations, a progress figure, is taken
+    # on a fixed draw of at most this many validation examples (0: all of them); metrics.json
+    # always scores them all. Reading the whole split each time cost more than training at
+    # 33,000 validation examples. Changes no weight.
+    progress_val_examples: int = 2048
     checkpoint_every: int = 500
     kinds: tuple[str, ...] = KINDS
     label: str = F.LABEL_SIM

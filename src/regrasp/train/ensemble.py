@@ -104,7 +104,7 @@ def train_ensemble(
 # is to be member 0 of (its index, and how its run was resourced); every other field must match.
 _OWN = (
     "bootstrap", "ensemble_sample", "num_workers", "cache_mib", "eval_every",
-    "checkpoint_every", "precision", "threads",
+    "progress_val_examples", "checkpoint_every", "precision", "threads",
 )  # fmt: skip
 
 

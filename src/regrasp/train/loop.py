@@ -184,7 +184,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     bar = tqdm(total=len(sampler), disable=not progress or rank != 0, desc="train", unit="it")
     run.net.train()
     try:
-        data, workers = _cached(run)
+        data, workers, progress = _cached(run)
         if groups is not None:
             data = GroupedExamples(data, groups)
         for it, batch in zip(
@@ -200,9 +200,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
             val_acc = ""
             if done % cfg.eval_every == 0 or done == cfg.iterations:
                 # a progress figure, in the training's precision (metrics.json: float32)
-                logits, labels = predict_logits(
-                    run.model, run.splits["val"], precision=cfg.precision
-                )
+                logits, labels = predict_logits(run.model, progress, precision=cfg.precision)
                 val_acc = f"{accuracy(sigmoid(logits), labels):.4f}"
             writer.writerow([done, f"{loss:.5f}", f"{run.sched.get_last_lr()[0]:.3g}", val_acc])
             if done % cfg.checkpoint_every == 0 or done in (end, cfg.iterations):
@@ -230,15 +228,24 @@ def _sampler(run: Run, end: int) -> tuple[torch.utils.data.Sampler, np.ndarray |
     return batches, groups
 
 
-def _cached(run: Run) -> tuple[torch.utils.data.Dataset, int]:
-    """(training examples, DataLoader workers): the training examples decoded once and kept
-    in memory when they fit in ``cache_mib``, then the validation examples (validated every
-    ``eval_every`` iterations and at the end) in what is left."""
+def _cached(run: Run) -> tuple[torch.utils.data.Dataset, int, torch.utils.data.Dataset]:
+    """(training examples, DataLoader workers, progress examples): the training examples
+    decoded once and kept in memory when they fit in ``cache_mib``, and the validation
+    examples the log's progress figure reads (``progress_sample``), kept in what is left."""
     cfg = run.cfg
     data, workers = maybe_cached(run.splits["train"], cfg.cache_mib, cfg.num_workers)
     left = cfg.cache_mib - (example_mib(data) if isinstance(data, CachedExamples) else 0)
-    run.splits["val"] = maybe_cached(run.splits["val"], left, 0)[0]
-    return data, workers
+    progress = progress_sample(run.splits["val"], cfg.progress_val_examples, cfg.seed)
+    return data, workers, maybe_cached(progress, left, 0)[0]
+
+
+def progress_sample(val: GraspDataset, most: int, seed: int) -> GraspDataset:
+    """At most ``most`` of the validation examples (all when ``most`` is 0 or not fewer than
+    the split), drawn once from ``seed`` and kept in the split's order."""
+    if most <= 0 or len(val) <= most:
+        return val
+    rows = np.random.default_rng([seed, len(val)]).choice(len(val), most, replace=False)
+    return val.subset(np.sort(rows))
 
 
 def _truncate_log(path: Path, last_iteration: int) -> None:

@@ -206,7 +206,6 @@ def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
     assert data is ds and workers == 2
 
 
-
 def test_the_progress_figure_reads_a_fixed_sample_and_changes_no_weight(small_dataset, tmp_path):
     import numpy as np
 
@@ -232,6 +231,8 @@ def test_the_progress_figure_reads_a_fixed_sample_and_changes_no_weight(small_da
     logged = [(tmp_path / d / "log.csv").read_text().splitlines()[2] for d in ("all", "two")]
     assert logged[0].split(",")[:3] == logged[1].split(",")[:3]  # same iteration, loss, lr
     assert float(logged[1].split(",")[3]) in (0.0, 0.5, 1.0)  # the accuracy of 2 examples
+
+
 def test_bf16_training_step_is_autocast_and_close_to_float32():
     """bf16 steps differ from float32 (autocast engaged) but only by bfloat16 rounding; the
     weights and the loss stay float32."""

@@ -184,7 +184,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
     bar = tqdm(total=len(sampler), disable=not progress or rank != 0, desc="train", unit="it")
     run.net.train()
     try:
-        data, workers, progress = _cached(run)
+        data, workers, progress_set = _cached(run)
         if groups is not None:
             data = GroupedExamples(data, groups)
         for it, batch in zip(
@@ -200,7 +200,7 @@ def _iterate(run: Run, end: int, progress: bool) -> int:
             val_acc = ""
             if done % cfg.eval_every == 0 or done == cfg.iterations:
                 # a progress figure, in the training's precision (metrics.json: float32)
-                logits, labels = predict_logits(run.model, progress, precision=cfg.precision)
+                logits, labels = predict_logits(run.model, progress_set, precision=cfg.precision)
                 val_acc = f"{accuracy(sigmoid(logits), labels):.4f}"
             writer.writerow([done, f"{loss:.5f}", f"{run.sched.get_last_lr()[0]:.3g}", val_acc])
             if done % cfg.checkpoint_every == 0 or done in (end, cfg.iterations):

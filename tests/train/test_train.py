@@ -183,17 +183,20 @@ def test_crossval_writes_table1_with_the_papers_numbers(small_dataset, tmp_path)
         assert cfg_json["folds"] == 2 and cfg_json["fold"] == fold
 
 
+def assert_same_weights(data, tmp_path, cfg_a, cfg_b) -> None:
+    """Trains a tactile model with each config (into tmp_path/a and /b): the same weights."""
+    for name, cfg in (("a", cfg_a), ("b", cfg_b)):
+        train(data, tmp_path / name, "tactile", "tiny", cfg, progress=False)
+    a, b = (load_checkpoint(tmp_path / name)["model"] for name in ("a", "b"))
+    for k in a:
+        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
+
+
 def test_in_memory_cache_trains_the_same_weights(small_dataset, tmp_path):
     from regrasp.train.batching import CachedExamples, example_mib, maybe_cached
 
     cfg = replace(CFG, iterations=4, num_workers=2)
-    train(small_dataset, tmp_path / "stream", "tactile", "tiny", cfg, progress=False)
-    cached = replace(cfg, cache_mib=1024)
-    train(small_dataset, tmp_path / "cached", "tactile", "tiny", cached, progress=False)
-    a = load_checkpoint(tmp_path / "stream")["model"]
-    b = load_checkpoint(tmp_path / "cached")["model"]
-    for k in a:
-        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
+    assert_same_weights(small_dataset, tmp_path, cfg, replace(cfg, cache_mib=1024))
     from regrasp.data.dataset import GraspDataset
 
     ds = GraspDataset(small_dataset)
@@ -221,14 +224,8 @@ def test_the_progress_figure_reads_a_fixed_sample_and_changes_no_weight(small_da
     np.testing.assert_array_equal(few.labels, ds.labels[rows])
 
     cfg = replace(CFG, iterations=4, eval_every=2)
-    train(small_dataset, tmp_path / "all", "tactile", "tiny", cfg, progress=False)
-    sampled = replace(cfg, progress_val_examples=2)
-    train(small_dataset, tmp_path / "two", "tactile", "tiny", sampled, progress=False)
-    a = load_checkpoint(tmp_path / "all")["model"]
-    b = load_checkpoint(tmp_path / "two")["model"]
-    for k in a:
-        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
-    logged = [(tmp_path / d / "log.csv").read_text().splitlines()[2] for d in ("all", "two")]
+    assert_same_weights(small_dataset, tmp_path, cfg, replace(cfg, progress_val_examples=2))
+    logged = [(tmp_path / d / "log.csv").read_text().splitlines()[2] for d in ("a", "b")]
     assert logged[0].split(",")[:3] == logged[1].split(",")[:3]  # same iteration, loss, lr
     assert float(logged[1].split(",")[3]) in (0.0, 0.5, 1.0)  # the accuracy of 2 examples
 

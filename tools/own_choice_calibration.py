@@ -22,6 +22,7 @@ import numpy as np
 
 from regrasp import fields as F
 from regrasp.data.dataset import GraspDataset
+from regrasp.data.shards import read_collection
 from regrasp.data.splits import load_split
 from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
 from regrasp.train.batching import predict_logits
@@ -32,15 +33,12 @@ def own_choice_table(model_dir: Path) -> list[tuple[str, int, float, float]]:
     config = json.loads((model_dir / "config.json").read_text())
     roots = [Path(d) for d in config["data"]]
     on_policy = [
-        k
-        for k, r in enumerate(roots)
-        if json.loads((r / "collection.json").read_text())["collect_config"].get("on_policy")
+        k for k, r in enumerate(roots) if read_collection(r)["collect_config"].get("on_policy")
     ]
     if not on_policy:
         sys.exit(f"{model_dir}: no on-policy folder among its data")
     val = load_split(model_dir, "val", GraspDataset(roots))
-    folder = val.trial_keys() >> 32
-    keep = np.isin(folder, on_policy) & (val.row_kinds == "grasp")
+    keep = np.isin(val.folder_index(), on_policy) & (val.row_kinds == "grasp")
     val = val.subset(np.nonzero(keep)[0])
     model = model_from_checkpoint(load_checkpoint(model_dir))
     logits, labels = predict_logits(model, val)

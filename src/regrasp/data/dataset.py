@@ -135,11 +135,14 @@ class GraspDataset(torch.utils.data.Dataset):
         grasp, ``schema.NO_ACTION_KINDS``): only no-action models can learn from it."""
         return not np.isin(self.row_kinds, NO_ACTION_KINDS).any()
 
+    def folder_index(self) -> np.ndarray:
+        """Each row's folder: its index in ``roots``."""
+        return np.array([self._shard_root[s] for s, _ in self._rows], dtype=np.int64)
+
     def trial_keys(self) -> np.ndarray:
         """A trial identifier unique across the folders: folder index * 2**32 + trial id."""
         ids = self.vectors(F.TRIAL_ID).astype(np.int64)
-        roots = np.array([self._shard_root[s] for s, _ in self._rows], dtype=np.int64)
-        return roots * (1 << 32) + ids
+        return self.folder_index() * (1 << 32) + ids
 
     def vectors(self, name: str) -> np.ndarray:
         """One small per-example field (e.g. ``action``, ``trial_id``) for every row, in order."""

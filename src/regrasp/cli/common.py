@@ -24,7 +24,7 @@ def claim(args, kind: str) -> Path:
 
 
 def add_training_options(parser) -> None:
-    """--workers, --precision, --threads, --rank-weight and --rank-group
+    """--workers, --precision, --threads, --rank-weight, --rank-group and --hue-augment
     (``train.config.train_config``'s overrides)."""
     parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
     parser.add_argument(
@@ -54,6 +54,13 @@ def add_training_options(parser) -> None:
         type=int,
         default=None,
         help="branches of one state per batch unit with --rank-weight (default 4)",
+    )
+    parser.add_argument(
+        "--hue-augment",
+        action="store_true",
+        default=None,
+        help="turn each training example's front image to a random hue (not the paper's; "
+        "the objects' colours carry no physics)",
     )
 
 

@@ -48,6 +48,7 @@ def run(args) -> int:
         threads=args.threads,
         rank_weight=args.rank_weight,
         rank_group=args.rank_group,
+        hue_augment=args.hue_augment,
     )
     variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")

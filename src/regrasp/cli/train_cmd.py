@@ -83,6 +83,7 @@ def run(args) -> int:
         args.threads,
         args.rank_weight,
         args.rank_group,
+        args.hue_augment,
     )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")

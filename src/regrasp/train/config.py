@@ -57,6 +57,9 @@ class TrainConfig:
     # then hold batch_size // rank_group states of rank_group branches each.
     rank_weight: float = 0.0
     rank_group: int = 4
+    # Not the paper's: each training example's front image turned about the grey axis by a
+    # random angle (train.augment.rotate_hue), as the objects' colours carry no physics.
+    hue_augment: bool = False
 
     @property
     def resampled(self) -> bool:
@@ -111,6 +114,7 @@ def train_config(
     threads: int | None = None,
     rank_weight: float | None = None,
     rank_group: int | None = None,
+    hue_augment: bool | None = None,
 ) -> TrainConfig:
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
@@ -124,5 +128,6 @@ def train_config(
         "threads": threads,
         "rank_weight": rank_weight,
         "rank_group": rank_group,
+        "hue_augment": hue_augment,
     }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -33,6 +33,7 @@ from regrasp.data.splits import member_subsets, save_splits, split_rows
 from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import CHECKPOINT_FILE
 from regrasp.model.config import NO_ACTION_VARIANTS, model_config
+from regrasp.train.augment import HUE_SEED_OFFSET, rotate_hue
 from regrasp.train.batching import (
     CachedExamples,
     IterationBatches,
@@ -261,9 +262,14 @@ def _truncate_log(path: Path, last_iteration: int) -> None:
 
 
 def _step(run: Run, batch: dict, it: int) -> float:
-    """One optimisation step on a batch; the random crops are seeded by (draw seed, iteration)."""
+    """One optimisation step on a batch; the random crops are seeded by (draw seed, iteration),
+    the hue turns (``hue_augment``) by their own generator, so they leave the crops as
+    they were."""
     gen = torch.Generator().manual_seed(run.cfg.draw_seed * 1_000_003 + it)
     cfg = run.cfg
+    if cfg.hue_augment:
+        hue_gen = torch.Generator().manual_seed(cfg.draw_seed * 1_000_003 + it + HUE_SEED_OFFSET)
+        batch = {**batch, F.RGB: rotate_hue(batch[F.RGB], hue_gen)}
     loss = train_step(run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight)
     run.sched.step()
     return loss

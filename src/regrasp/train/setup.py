@@ -224,7 +224,7 @@ def build_run(
 
 def _same_loss(cfg: TrainConfig, saved: dict, path: Path) -> None:
     """A resumed run trains with the loss and batches it started with."""
-    for name in ("rank_weight", "rank_group"):
+    for name in ("rank_weight", "rank_group", "hue_augment"):
         was = saved.get(name, getattr(TrainConfig, name))
         if getattr(cfg, name) != was:
             raise ConfigError(

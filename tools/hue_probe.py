@@ -1,0 +1,82 @@
+"""How much a model's predictions lean on the objects' colours.
+
+    python tools/hue_probe.py MODEL_DIR [MODEL_DIR ...]
+
+For each `regrasp train --out` folder: a fixed draw of 3,000 examples of its validation
+split (the held-out training objects), scored with the front images as they are and turned
+about the grey axis by a third and by two thirds of a turn (red to green to blue:
+`train.augment.hue_rotation_matrices`), everything else unchanged. The objects' colours are
+drawn independently of every physical property (docs/objects.md), so a model that has learned
+the physics should score the three alike; accuracy, ROC-AUC and the mean calibrated
+prediction for each.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from regrasp import fields as F
+from regrasp.data.dataset import GraspDataset
+from regrasp.data.splits import load_split
+from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
+from regrasp.train.augment import hue_rotation_matrices
+from regrasp.train.batching import predict_logits
+from regrasp.train.metrics import roc_auc, sigmoid
+
+EXAMPLES = 3000
+
+
+class Turned(torch.utils.data.Dataset):
+    """``ds`` with every front image turned by ``angle_rad`` about the grey axis."""
+
+    def __init__(self, ds: GraspDataset, angle_rad: float):
+        self.ds = ds
+        self.m = hue_rotation_matrices(torch.tensor([angle_rad], dtype=torch.float64))[0].float()
+
+    def __len__(self) -> int:
+        return len(self.ds)
+
+    def __getitem__(self, i: int) -> dict:
+        item = dict(self.ds[i])
+        rgb = item[F.RGB]
+        item[F.RGB] = (rgb.float() @ self.m.T).round_().clamp_(0, 255).to(torch.uint8)
+        return item
+
+
+def probe(model_dir: Path) -> list[tuple[str, float, float, float]]:
+    config = json.loads((model_dir / "config.json").read_text())
+    val = load_split(model_dir, "val", GraspDataset([Path(d) for d in config["data"]]))
+    rows = np.random.default_rng(0).choice(len(val), min(EXAMPLES, len(val)), replace=False)
+    val = val.subset(np.sort(rows))
+    model = model_from_checkpoint(load_checkpoint(model_dir))
+    a, b = (float(v) for v in model.platt)
+    out = []
+    for name, angle in (
+        ("as rendered", 0.0),
+        ("1/3 turn", 2 * math.pi / 3),
+        ("2/3 turn", 4 * math.pi / 3),
+    ):
+        logits, labels = predict_logits(model, Turned(val, angle))
+        p = sigmoid(a * logits + b)
+        out.append((name, float(((p > 0.5) == labels).mean()), roc_auc(p, labels), float(p.mean())))
+    return out
+
+
+def main() -> None:
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    torch.set_num_threads(2)
+    for arg in sys.argv[1:]:
+        print(f"{arg}: {EXAMPLES} validation examples (held-out training objects)")
+        for name, acc, auc, mean_p in probe(Path(arg)):
+            print(f"  {name:<12} accuracy {acc:6.1%}  AUC {auc:.3f}  mean prediction {mean_p:6.1%}")
+
+
+if __name__ == "__main__":
+    main()

@@ -5,9 +5,9 @@ so an object's hue says which object it is and nothing about whether a grasp on 
 model trained on a few dozen objects can still learn the hue as a name for each object and
 carry that object's outcomes to a new object of similar colour. ``rotate_hue`` turns each
 training example's front image about the grey axis of RGB by its own random angle: edges,
-shading, highlights and the grey table stay as they are; only the hue is taken away. The
-GelSight images are left alone (their colours are the sensor's lights, which encode the
-surface normals).
+shading, highlights and grey (the gripper) stay as they are; every hue turns, the table's
+brown checker with the object's. The GelSight images are left alone (their colours are the
+sensor's lights, which encode the surface normals).
 """
 
 from __future__ import annotations

@@ -226,3 +226,25 @@ def test_an_ensemble_reports_its_within_state_ranking(branched_dataset, ensemble
     assert m["val_within_state_pairs"] == pairs[0] == pairs[1] > 0
     assert 0.0 <= m["val_within_state_auc"] <= 1.0
     assert np.isnan(json.loads((ensemble_dir / "metrics.json").read_text())["val_within_state_auc"])
+
+
+def test_ensemble_metrics_read_the_validation_split_they_are_given(
+    ensemble_dir, small_dataset, tmp_path
+):
+    """The default is member 0's split; another folder's splits.json is read instead (a
+    combination of models trained apart, tools/combine_models.py)."""
+    from regrasp.train.ensemble import ensemble_metrics
+
+    cfg = TRAIN_PRESETS["tiny"]
+    default = ensemble_metrics(ensemble_dir, [small_dataset], cfg)
+    splits = json.loads((ensemble_dir / "member0" / "splits.json").read_text())
+    (tmp_path / "same").mkdir()
+    (tmp_path / "same" / "splits.json").write_text(json.dumps(splits))
+    same = ensemble_metrics(ensemble_dir, [small_dataset], cfg, splits_from=tmp_path / "same")
+    assert (same["n_val"], same["ece_after"]) == (default["n_val"], default["ece_after"])
+    keys = splits["trial_keys"]
+    keys["val"], keys["train"] = keys["train"], keys["val"]
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "splits.json").write_text(json.dumps(splits))
+    other = ensemble_metrics(ensemble_dir, [small_dataset], cfg, splits_from=tmp_path / "other")
+    assert other["n_val"] == 3 * len(keys["val"]) > default["n_val"]

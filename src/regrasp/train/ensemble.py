@@ -142,13 +142,15 @@ def check_first_member(
         raise ConfigError("first_member", f"{model_dir} differs in {', '.join(differ)}")
 
 
-def ensemble_metrics(out: Path, roots: list[Path], cfg: TrainConfig) -> dict[str, Any]:
+def ensemble_metrics(
+    out: Path, roots: list[Path], cfg: TrainConfig, splits_from: Path | None = None
+) -> dict[str, Any]:
     """Validation metrics of the ensemble in ``out`` on its members' shared validation
-    split, and a reliability diagram (those are objects none of them saw with folds)."""
+    split (``splits_from``'s splits.json; default: member 0's folder), and a reliability
+    diagram (those are objects none of them saw with folds)."""
     ensemble = load_model(load_checkpoint(out))
-    val = load_split(
-        out / MEMBER_DIR.format(0), "val", GraspDataset(roots, cfg.kinds, label=cfg.label)
-    )
+    where = out / MEMBER_DIR.format(0) if splits_from is None else splits_from
+    val = load_split(where, "val", GraspDataset(roots, cfg.kinds, label=cfg.label))
     val = maybe_cached(val, cfg.cache_mib, 0)[0]  # decoded once for all members when it fits
     probs, raw = [], []
     for member in ensemble.members:

@@ -25,9 +25,9 @@ from regrasp import fields as F
 from regrasp.data.dataset import GraspDataset
 from regrasp.data.splits import load_split
 from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
-from regrasp.train.augment import hue_rotation_matrices
+from regrasp.train.augment import hue_rotation_matrices, turn_hue
 from regrasp.train.batching import predict_logits
-from regrasp.train.metrics import roc_auc, sigmoid
+from regrasp.train.metrics import accuracy, platt_scaled, roc_auc
 
 EXAMPLES = 3000
 
@@ -37,15 +37,14 @@ class Turned(torch.utils.data.Dataset):
 
     def __init__(self, ds: GraspDataset, angle_rad: float):
         self.ds = ds
-        self.m = hue_rotation_matrices(torch.tensor([angle_rad], dtype=torch.float64))[0].float()
+        self.m = hue_rotation_matrices(torch.tensor([angle_rad], dtype=torch.float64))
 
     def __len__(self) -> int:
         return len(self.ds)
 
     def __getitem__(self, i: int) -> dict:
         item = dict(self.ds[i])
-        rgb = item[F.RGB]
-        item[F.RGB] = (rgb.float() @ self.m.T).round_().clamp_(0, 255).to(torch.uint8)
+        item[F.RGB] = turn_hue(item[F.RGB][None], self.m)[0]
         return item
 
 
@@ -55,7 +54,6 @@ def probe(model_dir: Path) -> list[tuple[str, float, float, float]]:
     rows = np.random.default_rng(0).choice(len(val), min(EXAMPLES, len(val)), replace=False)
     val = val.subset(np.sort(rows))
     model = model_from_checkpoint(load_checkpoint(model_dir))
-    a, b = (float(v) for v in model.platt)
     out = []
     for name, angle in (
         ("as rendered", 0.0),
@@ -63,8 +61,8 @@ def probe(model_dir: Path) -> list[tuple[str, float, float, float]]:
         ("2/3 turn", 4 * math.pi / 3),
     ):
         logits, labels = predict_logits(model, Turned(val, angle))
-        p = sigmoid(a * logits + b)
-        out.append((name, float(((p > 0.5) == labels).mean()), roc_auc(p, labels), float(p.mean())))
+        p = platt_scaled(logits, model.platt)
+        out.append((name, accuracy(p, labels), roc_auc(p, labels), float(p.mean())))
     return out
 
 

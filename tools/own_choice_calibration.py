@@ -26,7 +26,7 @@ from regrasp.data.shards import read_collection
 from regrasp.data.splits import load_split
 from regrasp.model.checkpoint import load_checkpoint, model_from_checkpoint
 from regrasp.train.batching import predict_logits
-from regrasp.train.metrics import sigmoid
+from regrasp.train.metrics import platt_scaled
 
 
 def own_choice_table(model_dir: Path) -> list[tuple[str, int, float, float]]:
@@ -42,8 +42,7 @@ def own_choice_table(model_dir: Path) -> list[tuple[str, int, float, float]]:
     val = val.subset(np.nonzero(keep)[0])
     model = model_from_checkpoint(load_checkpoint(model_dir))
     logits, labels = predict_logits(model, val)
-    a, b = (float(v) for v in model.platt)
-    p = sigmoid(a * logits + b)
+    p = platt_scaled(logits, model.platt)
     own = val.vectors(F.BRANCH) == 0
     rows = []
     for name, part in (("own choice (branch 0)", own), ("random (branches 1..K-1)", ~own)):

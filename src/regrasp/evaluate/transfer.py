@@ -26,6 +26,7 @@ from regrasp.train.batching import predict_logits
 from regrasp.train.metrics import (
     accuracy,
     expected_calibration_error,
+    platt_scaled,
     reliability_diagram,
     roc_auc,
     sigmoid,
@@ -56,7 +57,7 @@ def evaluate_transfer(
     ds = GraspDataset(data, label=F.LABEL_SIM)
     logits, labels = predict_logits(model, ds)
     a, b = (float(v) for v in model.platt)
-    raw, calibrated = sigmoid(logits), sigmoid(a * logits + b)
+    raw, calibrated = sigmoid(logits), platt_scaled(logits, (a, b))
     correct = (calibrated > 0.5) == (labels > 0.5)
     names = ds.object_names
     per_object = {

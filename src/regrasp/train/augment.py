@@ -42,6 +42,12 @@ def rotate_hue(images: torch.Tensor, generator: torch.Generator) -> torch.Tensor
     if images.dtype != torch.uint8 or images.ndim != 4 or images.shape[-1] != 3:
         raise ValueError(f"rotate_hue: expected (B, H, W, 3) uint8, got {tuple(images.shape)}")
     angles = torch.rand(images.shape[0], generator=generator, dtype=torch.float64) * 2 * math.pi
-    m = hue_rotation_matrices(angles).to(torch.float32).to(images.device)
+    return turn_hue(images, hue_rotation_matrices(angles))
+
+
+def turn_hue(images: torch.Tensor, matrices: torch.Tensor) -> torch.Tensor:
+    """(B, H, W, 3) uint8 images, image i turned by ``matrices[i]`` (B, 3, 3; from
+    ``hue_rotation_matrices``), computed in float32, rounded and cut to 0-255."""
+    m = matrices.to(torch.float32).to(images.device)
     turned = torch.einsum("bij,bhwj->bhwi", m, images.float())
     return turned.round_().clamp_(0, 255).to(torch.uint8)

@@ -36,6 +36,7 @@ from regrasp.train.loop import train
 from regrasp.train.metrics import (
     accuracy,
     expected_calibration_error,
+    platt_scaled,
     reliability_diagram,
     roc_auc,
     sigmoid,
@@ -155,8 +156,7 @@ def ensemble_metrics(
     probs, raw = [], []
     for member in ensemble.members:
         logits, labels = predict_logits(member, val)
-        a, b = (float(v) for v in member.platt)
-        probs.append(sigmoid(a * logits + b))
+        probs.append(platt_scaled(logits, member.platt))
         raw.append(sigmoid(logits))
     p, p_raw = np.mean(probs, axis=0), np.mean(raw, axis=0)
     reliability_diagram(labels, p_raw, p, out / "reliability.png")

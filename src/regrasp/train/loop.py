@@ -47,6 +47,7 @@ from regrasp.train.metrics import (
     accuracy,
     expected_calibration_error,
     fit_platt,
+    platt_scaled,
     reliability_diagram,
     roc_auc,
     sigmoid,
@@ -265,10 +266,11 @@ def _step(run: Run, batch: dict, it: int) -> float:
     """One optimisation step on a batch; the random crops are seeded by (draw seed, iteration),
     the hue turns (``hue_augment``) by their own generator, so they leave the crops as
     they were."""
-    gen = torch.Generator().manual_seed(run.cfg.draw_seed * 1_000_003 + it)
     cfg = run.cfg
+    seed = cfg.draw_seed * 1_000_003 + it
+    gen = torch.Generator().manual_seed(seed)
     if cfg.hue_augment:
-        hue_gen = torch.Generator().manual_seed(cfg.draw_seed * 1_000_003 + it + HUE_SEED_OFFSET)
+        hue_gen = torch.Generator().manual_seed(seed + HUE_SEED_OFFSET)
         batch = {**batch, F.RGB: rotate_hue(batch[F.RGB], hue_gen)}
     loss = train_step(run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight)
     run.sched.step()
@@ -308,7 +310,7 @@ def _finish(run: Run) -> dict[str, Any]:
     a, b = fit_platt(calib_logits, calib_labels)
     model.platt.copy_(torch.tensor([a, b]))
     logits, labels = predict_logits(model, run.splits["val"])
-    raw, calibrated = sigmoid(logits), sigmoid(a * logits + b)
+    raw, calibrated = sigmoid(logits), platt_scaled(logits, (a, b))
     reliability_diagram(labels, raw, calibrated, run.out / "reliability.png")
     majority = max(labels.mean(), 1 - labels.mean())
     ranked, pairs = within_state_auc(logits, labels, state_groups(run.splits["val"]))

@@ -11,6 +11,13 @@ def sigmoid(x: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-np.clip(x, -60, 60)))
 
 
+def platt_scaled(logits: np.ndarray, platt) -> np.ndarray:
+    """Calibrated probabilities sigmoid(a * logits + b) for Platt's ``platt`` = (a, b) (a
+    pair, or a model's ``platt`` buffer)."""
+    a, b = (float(v) for v in platt)
+    return sigmoid(a * logits + b)
+
+
 def accuracy(probs: np.ndarray, labels: np.ndarray) -> float:
     return float(np.mean((probs > 0.5) == (labels > 0.5)))
 

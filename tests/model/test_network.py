@@ -124,6 +124,60 @@ def test_state_encoded_once_scores_many_actions_like_the_full_network():
     torch.testing.assert_close(fast, naive, rtol=1e-5, atol=1e-5)
 
 
+def test_deeper_fusion_has_its_own_layers_and_scores_states_once():
+    paper = model("tactile_vision")
+    assert not any(k.startswith("fuse_deeper") for k in paper.state_dict())  # old files load
+    torch.manual_seed(0)
+    cfg = replace(model_config("tiny", "tactile_vision"), fusion_layers=3)
+    m = VisuoTactileNet(cfg).eval()
+    first, second = (mod for mod in m.fuse_deeper if isinstance(mod, torch.nn.Linear))
+    assert first.weight.data_ptr() != second.weight.data_ptr()  # not one layer used twice
+    extra = sum(p.numel() for p in m.parameters()) - sum(p.numel() for p in paper.parameters())
+    assert extra == 2 * (cfg.fusion_hidden**2 + cfg.fusion_hidden)
+    one, actions = make_batch(1), torch.randn(40, 13)
+    repeated = {k: v.expand(40, *v.shape[1:]) for k, v in one.items() if k != "action_vector"}
+    fast = m.score(m.encode_state(one), actions)
+    torch.testing.assert_close(fast, m(dict(repeated, action_vector=actions)))
+    with torch.no_grad():
+        second.weight.zero_()
+        second.bias.fill_(0.5)
+    constant = m.score(m.encode_state(one), actions)  # the last hidden layer feeds the logit
+    torch.testing.assert_close(constant, constant[:1].expand(40))
+    with pytest.raises(ValueError, match="fusion_layers must be >= 1"):
+        replace(cfg, fusion_layers=0)
+
+
+def test_keypoints_say_where_each_map_is_strongest():
+    from regrasp.model.network import MeanAndKeypoints
+
+    maps = torch.zeros(2, 3, 5, 7)
+    maps[0, 0, 4, 6] = maps[0, 1, 0, 0] = maps[1, 2, 1, 5] = 30.0  # one peak per map
+    out = MeanAndKeypoints()(maps)
+    assert out.shape == (2, 9)
+    torch.testing.assert_close(out[:, :3], maps.mean(dim=(2, 3)))
+    x, y = out[:, 3:6], out[:, 6:]
+    torch.testing.assert_close(x[0, :2], torch.tensor([1.0, -1.0]), atol=1e-4, rtol=0)
+    torch.testing.assert_close(y[0, :2], torch.tensor([1.0, -1.0]), atol=1e-4, rtol=0)
+    where = torch.tensor([-1 + 2 * 5 / 6, -1 + 2 * 1 / 4])  # column 5 of 7, row 1 of 5
+    torch.testing.assert_close(out[1, [5, 8]], where, atol=1e-4, rtol=0)
+    torch.testing.assert_close(out[0, [5, 8]], torch.zeros(2))  # flat: the middle
+
+
+@pytest.mark.parametrize("backbone", ["small_cnn", "resnet18"])
+def test_keypoint_pooling_feeds_three_numbers_a_channel_and_scores_states_once(backbone):
+    cfg = replace(model_config("tiny", "tactile_vision"), backbone=backbone, pool="avg_keypoints")
+    torch.manual_seed(0)
+    m = VisuoTactileNet(cfg).eval()
+    avg = VisuoTactileNet(replace(cfg, pool="avg"))
+    assert m.fuse_state.in_features == 3 * avg.fuse_state.in_features
+    one, actions = make_batch(1), torch.randn(30, 13)
+    repeated = {k: v.expand(30, *v.shape[1:]) for k, v in one.items() if k != "action_vector"}
+    fast = m.score(m.encode_state(one), actions)
+    torch.testing.assert_close(fast, m(dict(repeated, action_vector=actions)))
+    with pytest.raises(ValueError, match="pool must be one of"):
+        replace(cfg, pool="max")
+
+
 def test_tiny_model_overfits_a_tiny_dataset():
     torch.manual_seed(0)
     m = VisuoTactileNet(model_config("tiny", "tactile_vision")).train()

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from regrasp import fileio
-from regrasp.model.config import PRECISIONS
+from regrasp.model.config import POOLS, PRECISIONS
 
 
 def add_force(parser) -> None:
@@ -24,8 +24,8 @@ def claim(args, kind: str) -> Path:
 
 
 def add_training_options(parser) -> None:
-    """--workers, --precision, --threads, --rank-weight, --rank-group and --hue-augment
-    (``train.config.train_config``'s overrides)."""
+    """--workers, --precision, --threads, --rank-weight, --rank-group, --hue-augment,
+    --fusion-layers and --pool (``train.config.train_config``'s overrides)."""
     parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
     parser.add_argument(
         "--precision",
@@ -61,6 +61,20 @@ def add_training_options(parser) -> None:
         default=None,
         help="turn each training example's front image to a random hue (not the paper's; "
         "the objects' colours carry no physics)",
+    )
+    parser.add_argument(
+        "--fusion-layers",
+        type=int,
+        default=None,
+        help="hidden layers between the sum of the state's and the action's features and the "
+        "logit (default 1: the paper's)",
+    )
+    parser.add_argument(
+        "--pool",
+        default=None,
+        choices=POOLS,
+        help="the image stacks' last pooling: avg (the paper's) or avg_keypoints, which adds "
+        "where each feature map is strongest",
     )
 
 

@@ -49,6 +49,8 @@ def run(args) -> int:
         rank_weight=args.rank_weight,
         rank_group=args.rank_group,
         hue_augment=args.hue_augment,
+        fusion_layers=args.fusion_layers,
+        pool=args.pool,
     )
     variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")

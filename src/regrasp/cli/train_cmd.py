@@ -84,6 +84,8 @@ def run(args) -> int:
         args.rank_weight,
         args.rank_group,
         args.hue_augment,
+        args.fusion_layers,
+        args.pool,
     )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, replace
 from regrasp.errors import ConfigError
 
 BACKBONES = ("resnet50", "resnet18", "small_cnn")
+POOLS = ("avg", "avg_keypoints")
 # Arithmetic precision of the network: the planner's scoring (plan.scoring.FastScorer) and
 # training (train.loop, bfloat16 autocast with float32 weights, loss and calibration).
 # Measured on the 2-core AMX machine (regrasp plan-bench, benchmarks/bench_model.py): bf16
@@ -38,6 +39,13 @@ class ModelConfig:
     crop_px: int = 224  # ... then randomly (training) or centrally (evaluation) cropped
     action_hidden: int = 1024  # two fully-connected layers
     fusion_hidden: int = 1024  # first fusion layer; the second gives the logit
+    # Not the paper's above 1: hidden fusion layers (fusion_hidden units each) between the
+    # sum of the state and action parts and the logit. The paper's single layer lets the
+    # action change the state's score only through one ReLU; a second one composes them.
+    fusion_layers: int = 1
+    # POOLS: "avg", the paper's global average of each last feature map; "avg_keypoints" (not
+    # the paper's) adds where each map is strongest (network.MeanAndKeypoints).
+    pool: str = "avg"
     small_cnn_width: int = 32  # channels of the first small_cnn layer (doubling per layer)
     use_vision: bool = True
     use_tactile: bool = True
@@ -55,6 +63,10 @@ class ModelConfig:
             raise ConfigError(
                 "crop_px", f"must be within (0, resize_px = {self.resize_px}], got {self.crop_px}"
             )
+        if self.pool not in POOLS:
+            raise ConfigError("pool", f"must be one of {POOLS}, got {self.pool!r}")
+        if self.fusion_layers < 1:
+            raise ConfigError("fusion_layers", f"must be >= 1, got {self.fusion_layers}")
         if not (self.use_vision or self.use_tactile):
             raise ConfigError("model", "needs vision, touch or both")
 
@@ -134,9 +146,16 @@ VARIANTS: dict[str, dict[str, bool]] = {
 NO_ACTION_VARIANTS = tuple(v for v, flags in VARIANTS.items() if not flags["use_action"])
 
 
-def model_config(preset: str, variant: str) -> ModelConfig:
+def model_config(
+    preset: str, variant: str, fusion_layers: int | None = None, pool: str | None = None
+) -> ModelConfig:
+    """The preset's network with the variant's inputs; ``fusion_layers`` and ``pool``
+    override the preset's (None: keep it)."""
     if preset not in PRESETS:
         raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {preset!r}")
     if variant not in VARIANTS:
         raise ConfigError("variant", f"must be one of {', '.join(VARIANTS)}, got {variant!r}")
-    return replace(PRESETS[preset], **VARIANTS[variant])
+    changes = {"fusion_layers": fusion_layers, "pool": pool}
+    return replace(
+        PRESETS[preset], **VARIANTS[variant], **{k: v for k, v in changes.items() if v is not None}
+    )

@@ -2,7 +2,8 @@
 
 Three image stacks (front RGB, left and right GelSight; the two tactile stacks share weights)
 give their penultimate-layer features; GelSight input is the difference to the pre-contact
-frame. A two-layer MLP embeds the action. Late fusion: two fully-connected layers to a logit.
+frame. A two-layer MLP embeds the action. Late fusion: two fully-connected layers to a logit
+(``fusion_layers`` > 1, not the paper's, adds hidden ones).
 The first fusion layer is split into a state part and an action part (the same linear map as
 on the concatenation), so a planner encodes the state once and scores thousands of actions.
 Input normalisation and Platt calibration are buffers: they travel inside the checkpoint.
@@ -39,6 +40,29 @@ def resize_uint8(images: torch.Tensor, size_px: int, fast: bool = True) -> torch
     return x.round_().clamp_(0, 255).to(torch.uint8)
 
 
+class MeanAndKeypoints(nn.Module):
+    """(B, C, H, W) -> (B, 3C): each channel's mean and where it is, the x and y (in [-1, 1],
+    left to right and top to bottom) averaged under the softmax of the channel over the image
+    (the spatial soft-argmax of Levine, Finn et al., JMLR 2016). The mean alone, the paper's
+    global pooling, keeps what is seen and drops where."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        b, c, h, w = x.shape
+        weights = torch.softmax(x.flatten(2), dim=-1).view(b, c, h, w)
+        xs = torch.linspace(-1.0, 1.0, w, device=x.device, dtype=x.dtype)
+        ys = torch.linspace(-1.0, 1.0, h, device=x.device, dtype=x.dtype)
+        where_x = (weights.sum(dim=2) * xs).sum(dim=-1)
+        where_y = (weights.sum(dim=3) * ys).sum(dim=-1)
+        return torch.cat([x.mean(dim=(2, 3)), where_x, where_y], dim=1)
+
+
+def _pool(cfg: ModelConfig) -> tuple[nn.Module, int]:
+    """The backbone's last pooling and how many features it makes of each channel."""
+    if cfg.pool == "avg_keypoints":
+        return MeanAndKeypoints(), 3
+    return nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Flatten()), 1
+
+
 def small_cnn(width: int) -> tuple[nn.Module, int]:
     """Four stride-2 conv layers and global pooling: a backbone for two CPU cores."""
     layers, c_in = [], 3
@@ -50,17 +74,20 @@ def small_cnn(width: int) -> tuple[nn.Module, int]:
             nn.ReLU(inplace=True),
         ]
         c_in = c_out
-    layers += [nn.AdaptiveAvgPool2d(1), nn.Flatten()]
+    layers += [nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Flatten())]
     return nn.Sequential(*layers), c_in
 
 
 def backbone(cfg: ModelConfig) -> tuple[nn.Module, int]:
     """(module mapping (B, 3, H, W) -> (B, F), F); ResNets lose their classifier layer."""
+    pool, per_channel = _pool(cfg)
     if cfg.backbone == "small_cnn":
-        return small_cnn(cfg.small_cnn_width)
+        net, channels = small_cnn(cfg.small_cnn_width)
+        net[-1] = pool  # in place of the global average
+        return net, channels * per_channel
     net = getattr(torchvision.models, cfg.backbone)(weights=None)
-    features = net.fc.in_features
-    net.fc = nn.Identity()
+    features = net.fc.in_features * per_channel
+    net.avgpool, net.fc = pool, nn.Identity()
     return net, features
 
 
@@ -86,6 +113,11 @@ class VisuoTactileNet(nn.Module):
                 nn.ReLU(inplace=True),
             )
             self.fuse_action = nn.Linear(cfg.action_hidden, cfg.fusion_hidden, bias=False)
+        if cfg.fusion_layers > 1:  # absent at the paper's 1: its checkpoints load unchanged
+            deeper = []
+            for _ in range(cfg.fusion_layers - 1):  # each its own weights
+                deeper += [nn.Linear(cfg.fusion_hidden, cfg.fusion_hidden), nn.ReLU(inplace=True)]
+            self.fuse_deeper = nn.Sequential(*deeper)
         self.head = nn.Linear(cfg.fusion_hidden, 1)
         self.register_buffer("rgb_mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
         self.register_buffer("rgb_std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
@@ -170,7 +202,10 @@ class VisuoTactileNet(nn.Module):
         h = state
         if self.cfg.use_action:
             h = h + self.fuse_action(self.action_mlp(self.action_input(action_vector)))
-        return self.head(F.relu(h)).squeeze(-1).float()
+        h = F.relu(h)
+        if self.cfg.fusion_layers > 1:
+            h = self.fuse_deeper(h)
+        return self.head(h).squeeze(-1).float()
 
     def forward(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:
         return self.score(self.encode_state(batch, generator), batch.get(fields.ACTION_VECTOR))

@@ -60,6 +60,10 @@ class TrainConfig:
     # Not the paper's: each training example's front image turned about the grey axis by a
     # random angle (train.augment.rotate_hue), as the objects' colours carry no physics.
     hue_augment: bool = False
+    # The network's hidden fusion layers and last pooling for this run (ModelConfig's
+    # fields of those names, saved in the checkpoint's model config); None: the preset's.
+    fusion_layers: int | None = None
+    pool: str | None = None
 
     @property
     def resampled(self) -> bool:
@@ -115,6 +119,8 @@ def train_config(
     rank_weight: float | None = None,
     rank_group: int | None = None,
     hue_augment: bool | None = None,
+    fusion_layers: int | None = None,
+    pool: str | None = None,
 ) -> TrainConfig:
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
@@ -129,5 +135,7 @@ def train_config(
         "rank_weight": rank_weight,
         "rank_group": rank_group,
         "hue_augment": hue_augment,
+        "fusion_layers": fusion_layers,
+        "pool": pool,
     }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -83,7 +83,7 @@ def train(
     a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
     roots, out = dataset_roots(data), Path(out)
     cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
-    model_config(preset, variant)  # a bad name fails before any data is read
+    model_config(preset, variant, cfg.fusion_layers, cfg.pool)  # fails before data is read
     if cfg.iterations < 1:
         raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
     if cfg.threads < 0:

@@ -24,7 +24,7 @@ from regrasp.model.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from regrasp.model.config import model_config, resolve_precision
+from regrasp.model.config import ModelConfig, model_config, resolve_precision
 from regrasp.model.network import VisuoTactileNet, load_pretrained
 from regrasp.train.config import TrainConfig
 
@@ -181,12 +181,13 @@ def build_run(
     rank, world, device = _ddp()
     ckpt_path = out / CHECKPOINT_FILE
     torch.manual_seed(cfg.init_seed)  # an ensemble member's own init
-    model = VisuoTactileNet(model_config(preset, variant))
+    model = VisuoTactileNet(model_config(preset, variant, cfg.fusion_layers, cfg.pool))
     fingerprint = dataset_fingerprint(roots)
     state = _resumed(ckpt_path, variant, preset, fingerprint, roots) if resume else None
     cfg = _resolved(cfg, device, world, None if state is None else state["train_config"])
     if state is not None:
         _same_loss(cfg, state["train_config"], ckpt_path)
+        _same_network(model.cfg, state["model_config"], ckpt_path)
     torch.set_num_threads(cfg.threads)
     if state is not None:
         model.load_state_dict(state["model"])
@@ -229,6 +230,17 @@ def _same_loss(cfg: TrainConfig, saved: dict, path: Path) -> None:
         if getattr(cfg, name) != was:
             raise ConfigError(
                 name, f"was {was} in {path}; resume with the same value (or train anew)"
+            )
+
+
+def _same_network(cfg: ModelConfig, saved: dict, path: Path) -> None:
+    """A resumed run keeps its network's fusion depth and pooling (the preset's value and
+    the same value given explicitly are one network)."""
+    for name in ("fusion_layers", "pool"):
+        was = saved.get(name, getattr(ModelConfig, name))
+        if getattr(cfg, name) != was:
+            raise ConfigError(
+                name, f"was {was!r} in {path}; resume with the same value (or train anew)"
             )
 
 

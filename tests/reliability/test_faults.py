@@ -315,3 +315,54 @@ def test_a_demo_folder_from_before_the_markers_is_resumed(tmp_path):
     assert (old / fileio.KIND_FILE).read_text() == "demo\n"
     with pytest.raises(RegraspError, match="holds a demo run"):
         fileio.claim_folder(old, "evaluation")
+
+
+SWALLOWING_COMMAND = """
+import os, signal, sys, time
+from regrasp.cli import main as m
+
+class SendsAndSwallows:  # a SIGTERM handled inside __del__: Python only prints it
+    def __del__(self):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(100000):
+                pass
+        except m.Terminated:
+            print("raised in __del__", file=sys.stderr)
+            raise
+
+def run(args):
+    SendsAndSwallows()
+    deadline = time.time() + 5
+    while time.time() < deadline:
+        time.sleep(0.01)
+    print("went on", file=sys.stderr)
+    return 0
+
+def subcommands(parser):
+    return next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+
+build = m.build_parser
+def with_the_command():
+    parser = build()
+    objects = subcommands(parser).choices["objects"]
+    subcommands(objects).choices["list"].set_defaults(run=run, kept="nothing to keep")
+    return parser
+
+m.build_parser = with_the_command
+sys.exit(m.main(["objects", "list", "train"]))
+"""
+
+
+def test_a_sigterm_swallowed_in_a_finaliser_still_stops_the_command():
+    """A SIGTERM handled inside a __del__ or a garbage-collection callback (JAX's, in an
+    evaluation) raised where Python only prints "Exception ignored": the command then ran on.
+    It is sent again, and the command stops with status 143."""
+    proc = subprocess.run(
+        [sys.executable, "-c", SWALLOWING_COMMAND], capture_output=True, text=True, timeout=60
+    )
+    assert proc.stderr.splitlines() == [
+        "raised in __del__",  # and swallowed there
+        "regrasp objects: terminated; nothing to keep",
+    ], proc.stderr
+    assert proc.returncode == EXIT_TERMINATED

@@ -91,6 +91,27 @@ def _terminate(signum, frame) -> None:
     raise Terminated
 
 
+RESEND_AFTER_S = 0.05  # a swallowed stop signal is sent again this long after
+
+
+def _resending_swallowed_stops(hook):
+    """``sys.unraisablehook`` that sends a Ctrl-C or SIGTERM again when Python swallowed its
+    exception: a signal handled inside a ``__del__`` or a garbage-collection callback (JAX
+    has one) raises there, and Python only prints "Exception ignored", so the command went on
+    as if never stopped. The signal comes again from a timer thread, to be handled once this
+    callback is over; every other unraisable exception goes to ``hook``."""
+
+    def handle(unraisable) -> None:
+        exc = unraisable.exc_value
+        if isinstance(exc, KeyboardInterrupt):
+            signum = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
+            threading.Timer(RESEND_AFTER_S, os.kill, (os.getpid(), signum)).start()
+            return
+        hook(unraisable)
+
+    return handle
+
+
 ENVIRONMENT_ERRNOS = {
     errno.ENOSPC: "no space left on device",
     errno.EDQUOT: "disk quota exceeded",
@@ -120,9 +141,11 @@ def main(argv: list[str] | None = None) -> int:
     name = f"regrasp {args.command}"
     in_main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
+    hook, sys.unraisablehook = sys.unraisablehook, _resending_swallowed_stops(sys.unraisablehook)
     try:
         return _run(args, parser, name, kept)
     finally:
+        sys.unraisablehook = hook
         fileio.drop_unused_claims()  # an --out made for a command that failed before writing
         if in_main and previous is not None:  # None: a handler not set from Python
             signal.signal(signal.SIGTERM, previous)

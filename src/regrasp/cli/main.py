@@ -105,7 +105,9 @@ def _resending_swallowed_stops(hook):
         exc = unraisable.exc_value
         if isinstance(exc, KeyboardInterrupt):
             signum = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
-            threading.Timer(RESEND_AFTER_S, os.kill, (os.getpid(), signum)).start()
+            timer = threading.Timer(RESEND_AFTER_S, os.kill, (os.getpid(), signum))
+            timer.daemon = True  # a command that ends first is not held back for it
+            timer.start()
             return
         hook(unraisable)
 

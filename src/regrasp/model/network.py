@@ -63,8 +63,9 @@ def _pool(cfg: ModelConfig) -> tuple[nn.Module, int]:
     return nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Flatten()), 1
 
 
-def small_cnn(width: int) -> tuple[nn.Module, int]:
-    """Four stride-2 conv layers and global pooling: a backbone for two CPU cores."""
+def small_cnn(width: int, pool: nn.Module) -> tuple[nn.Module, int]:
+    """Four stride-2 conv layers and ``pool``: a backbone for two CPU cores; (module, the
+    last layer's channels)."""
     layers, c_in = [], 3
     for i, k in enumerate((5, 3, 3, 3)):
         c_out = width * 2**i
@@ -74,16 +75,14 @@ def small_cnn(width: int) -> tuple[nn.Module, int]:
             nn.ReLU(inplace=True),
         ]
         c_in = c_out
-    layers += [nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Flatten())]
-    return nn.Sequential(*layers), c_in
+    return nn.Sequential(*layers, pool), c_in
 
 
 def backbone(cfg: ModelConfig) -> tuple[nn.Module, int]:
     """(module mapping (B, 3, H, W) -> (B, F), F); ResNets lose their classifier layer."""
     pool, per_channel = _pool(cfg)
     if cfg.backbone == "small_cnn":
-        net, channels = small_cnn(cfg.small_cnn_width)
-        net[-1] = pool  # in place of the global average
+        net, channels = small_cnn(cfg.small_cnn_width, pool)
         return net, channels * per_channel
     net = getattr(torchvision.models, cfg.backbone)(weights=None)
     features = net.fc.in_features * per_channel
@@ -113,11 +112,10 @@ class VisuoTactileNet(nn.Module):
                 nn.ReLU(inplace=True),
             )
             self.fuse_action = nn.Linear(cfg.action_hidden, cfg.fusion_hidden, bias=False)
-        if cfg.fusion_layers > 1:  # absent at the paper's 1: its checkpoints load unchanged
-            deeper = []
-            for _ in range(cfg.fusion_layers - 1):  # each its own weights
-                deeper += [nn.Linear(cfg.fusion_hidden, cfg.fusion_hidden), nn.ReLU(inplace=True)]
-            self.fuse_deeper = nn.Sequential(*deeper)
+        deeper = []  # empty at the paper's 1: no weights, so its checkpoints load unchanged
+        for _ in range(cfg.fusion_layers - 1):  # each its own weights
+            deeper += [nn.Linear(cfg.fusion_hidden, cfg.fusion_hidden), nn.ReLU(inplace=True)]
+        self.fuse_deeper = nn.Sequential(*deeper)
         self.head = nn.Linear(cfg.fusion_hidden, 1)
         self.register_buffer("rgb_mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
         self.register_buffer("rgb_std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
@@ -202,10 +200,7 @@ class VisuoTactileNet(nn.Module):
         h = state
         if self.cfg.use_action:
             h = h + self.fuse_action(self.action_mlp(self.action_input(action_vector)))
-        h = F.relu(h)
-        if self.cfg.fusion_layers > 1:
-            h = self.fuse_deeper(h)
-        return self.head(h).squeeze(-1).float()
+        return self.head(self.fuse_deeper(F.relu(h))).squeeze(-1).float()
 
     def forward(self, batch: dict, generator: torch.Generator | None = None) -> torch.Tensor:
         return self.score(self.encode_state(batch, generator), batch.get(fields.ACTION_VECTOR))

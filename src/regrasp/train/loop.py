@@ -83,13 +83,13 @@ def train(
     a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
     roots, out = dataset_roots(data), Path(out)
     cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
-    model_config(preset, variant, cfg.fusion_layers, cfg.pool)  # fails before data is read
+    network = model_config(preset, variant, cfg.fusion_layers, cfg.pool)  # before any data
     if cfg.iterations < 1:
         raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
     if cfg.threads < 0:
         raise ConfigError("threads", f"must be at least 1 (0: automatic), got {cfg.threads}")
     everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
-    if model_config(preset, variant).use_action and not everything.has_actions():
+    if network.use_action and not everything.has_actions():
         raise ConfigError(
             "variant",
             f"{variant} conditions on an action and a pose, which "

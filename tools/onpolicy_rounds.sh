@@ -11,9 +11,10 @@
 # all --first-member`), their calibrated predictions averaged; ENSEMBLE_SAMPLE=seeds (all)
 # gives each member its own batch order and crops too (models/r$ROUNDS_seedsK: retrainings
 # of the same splits). THREADS (2): every training's PyTorch threads, fixed so that the
-# weights do not depend on what else runs at its start.
-# Resumable: every stage keeps what it finished. Run from the repository root after
-# `make .venv/.installed`:
+# weights do not depend on what else runs at its start. OBJECT_COLOUR=random (own, the
+# recipe: each object in its own colour) paints each trial's object a colour of its own
+# (`collect --object-colour`). Resumable: every stage keeps what it finished. Run from the
+# repository root after `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
 # then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
 set -euo pipefail
@@ -28,6 +29,7 @@ FORCE_SWEEP=${FORCE_SWEEP:-0}
 ENSEMBLE=${ENSEMBLE:-1}
 ENSEMBLE_SAMPLE=${ENSEMBLE_SAMPLE:-all}
 THREADS=${THREADS:-2}
+OBJECT_COLOUR=${OBJECT_COLOUR:-own}
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -50,7 +52,8 @@ train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0
 }
 
 timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed 11 \
-  --branches 16 --force-sweep "$FORCE_SWEEP" --out "$B/data_r0" --no-progress
+  --branches 16 --force-sweep "$FORCE_SWEEP" --object-colour "$OBJECT_COLOUR" \
+  --out "$B/data_r0" --no-progress
 data=("$B/data_r0")
 iterations=$ITER
 [ "$ROUNDS" = 0 ] && iterations=$FINAL_ITER
@@ -58,7 +61,7 @@ train r0 "$iterations" "${data[@]}"
 for r in $(seq 1 "$ROUNDS"); do
   timed "collect_r$r" $R collect --objects train --trials "$ROUND_STATES" --workers 2 \
     --seed $((11 + r)) --branches 16 --force-sweep "$FORCE_SWEEP" \
-    --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" --no-progress
+    --object-colour "$OBJECT_COLOUR" --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" --no-progress
   data+=("$B/data_r$r")
   iterations=$ITER
   [ "$r" = "$ROUNDS" ] && iterations=$FINAL_ITER

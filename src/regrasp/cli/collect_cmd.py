@@ -7,7 +7,12 @@ from functools import partial
 from pathlib import Path
 
 from regrasp.cli.common import add_force, add_policy_options, claim, policy_config_from_args
-from regrasp.collect.protocol import CollectConfig, OnPolicyConfig, TrialConfig
+from regrasp.collect.protocol import (
+    OBJECT_COLOURS,
+    CollectConfig,
+    OnPolicyConfig,
+    TrialConfig,
+)
 from regrasp.collect.workers import BACKENDS, check_collect, collect
 from regrasp.errors import ConfigError
 from regrasp.policy.config import recipe
@@ -30,6 +35,13 @@ def add_parser(sub) -> None:
         default=1,
         help="spread the trials over this many gels, as the paper replaced its "
         "gels: trial i wears gel i %% N (1: the calibrated gel only)",
+    )
+    p.add_argument(
+        "--object-colour",
+        choices=OBJECT_COLOURS,
+        default="own",
+        help="own: each object in its own colour; random: each trial paints its object a "
+        "colour of its own (the same trials otherwise; docs/dataset.md) (own)",
     )
     p.add_argument(
         "--policy",
@@ -107,7 +119,7 @@ def run(args) -> int:
     cfg = CollectConfig(
         objects=str(args.objects),
         seed=args.seed,
-        trial=TrialConfig(gels=args.gels),
+        trial=TrialConfig(gels=args.gels, object_colour=args.object_colour),
         shard_trials=args.shard_trials,
         on_policy=on_policy,
         branches=args.branches,

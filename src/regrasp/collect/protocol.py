@@ -27,7 +27,13 @@ from regrasp.sim.episode import (
     place_object,
     regrasp,
 )
+from regrasp.sim.objects import drawn_colour
 from regrasp.sim.world import World
+
+OBJECT_COLOURS = ("own", "random")
+# Trial i's drawn colour comes from default_rng([seed, i, OBJECT_COLOUR_STREAM]), a stream
+# of its own (branch k's is [seed, i, k], k < 257): the trial's other numbers are unchanged.
+OBJECT_COLOUR_STREAM = 0x636F6C
 
 
 @dataclass(frozen=True)
@@ -39,10 +45,18 @@ class TrialConfig:
     # The paper replaced its gels several times: trial i wears gel i % gels (gel 0 is the
     # calibrated one, the others replaced gels: regrasp.sim.gelsight_noise).
     gels: int = 1
+    # "own": every object in its own colour (ObjectSpec.color); "random": trial i paints its
+    # object a colour of its own (OBJECT_COLOUR_STREAM), the same placements, grasps and
+    # outcomes as "own" (a colour is nothing physical), so colour cannot name an object.
+    object_colour: str = "own"
 
     def __post_init__(self) -> None:
         if isinstance(self.gels, bool) or not isinstance(self.gels, int) or self.gels < 1:
             raise ConfigError("gels", f"must be an integer of at least 1, got {self.gels!r}")
+        if self.object_colour not in OBJECT_COLOURS:
+            raise ConfigError(
+                "object_colour", f"must be one of {OBJECT_COLOURS}, got {self.object_colour!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -108,6 +122,8 @@ class CollectConfig:
             del d["on_policy"]
         if self.force_sweep == 0:  # datasets without force sweeps read as before they existed
             del d["force_sweep"]
+        if self.trial.object_colour == "own":  # as before colours were drawn per trial
+            del d["trial"]["object_colour"]
         if self.branches == 1:  # the paper's protocol: its metadata as before branches existed
             del d["branches"]
             if self.on_policy is not None:  # the paper's on-policy round has no depth
@@ -170,13 +186,16 @@ def _example(state: dict, kind: str, motion: np.ndarray, force_after: float, **m
 
 
 def place_trial_object(world: World, trial_id: int, cfg: CollectConfig):
-    """Steps 1-2: trial ``trial_id``'s random stream, its object (returned by name), its gel
-    and the object's placement."""
+    """Steps 1-2: trial ``trial_id``'s random stream, its object (returned by name), its gel,
+    the object's placement and, with ``object_colour="random"``, the object's colour."""
     rng = np.random.default_rng([cfg.seed, trial_id])
     names = world.objects.names()
     name = names[int(rng.integers(len(names)))]
     world.set_gel(trial_id % cfg.trial.gels)
     place_object(world, name, rng)
+    if cfg.trial.object_colour == "random":
+        colour_rng = np.random.default_rng([cfg.seed, trial_id, OBJECT_COLOUR_STREAM])
+        world.set_object_colour(drawn_colour(colour_rng.random(3)))
     return rng, name
 
 

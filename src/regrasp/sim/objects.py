@@ -23,6 +23,8 @@ SHAPES = PRIMITIVE_SHAPES + ("mesh", "compound")
 MATERIALS = ("matte", "dark", "glossy", "transparent")
 SIZE_LENGTH = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2, "ellipsoid": 3}
 BUILTIN_SETS = ("train", "easy", "hard")
+COLOUR_LO, COLOUR_SPAN = 0.15, 0.8  # each channel of a drawn colour in [0.15, 0.95]
+
 # Sanity bounds that catch unit slips (grams written as kilograms, millimetres as metres):
 # the simulated table and the WSG-50 (110 mm stroke) hold nothing near them. MAX_SIZE_M bounds
 # every half-extent (a primitive's size, a part's, a mesh's after scale, the whole object's)
@@ -32,6 +34,13 @@ BUILTIN_SETS = ("train", "easy", "hard")
 # absurd values (1e-300 kg); how the simulation behaves between 1 g and 2.7 g was not
 # measured.
 MAX_MASS_KG, MAX_SIZE_M, MIN_MASS_KG = 10.0, 0.5, 0.001
+
+
+def drawn_colour(rgb, full_scale: float = 1.0) -> tuple[float, float, float, float]:
+    """An opaque colour from three numbers in [0, full_scale]: the one rule for every drawn
+    colour (an object's from its name, or one drawn per trial)."""
+    r, g, b = (COLOUR_LO + COLOUR_SPAN * v / full_scale for v in rgb)
+    return (r, g, b, 1.0)
 
 
 def name_seed(name: str) -> int:
@@ -77,8 +86,7 @@ class ObjectSpec:
         if self.rgba is not None:
             return self.rgba
         digest = hashlib.sha256(self.name.encode()).digest()
-        r, g, b = (0.15 + 0.8 * digest[i] / 255 for i in range(3))
-        return (r, g, b, 1.0)
+        return drawn_colour(digest[:3], full_scale=255)
 
     def half_extents_m(self) -> np.ndarray:
         """Half-extents of the axis-aligned bounding box in the object frame (m)."""

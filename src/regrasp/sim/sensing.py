@@ -40,6 +40,17 @@ class Grip:
 class Sensing:
     """Contact forces, GelSight and camera images of a ``World``, and its observation dict."""
 
+    def object_colour(self) -> np.ndarray:
+        """The RGBA the camera sees the object in (each of its geoms)."""
+        self._require_reset()
+        return self.model.geom_rgba[sorted(self._obj_geoms)].copy()
+
+    def set_object_colour(self, rgba) -> None:
+        """Paint the object (what the camera sees; nothing physical, the GelSights image depth)
+        in ``rgba``, one colour or one a geom, until the next ``reset``."""
+        self._require_reset()
+        self.model.geom_rgba[sorted(self._obj_geoms)] = rgba
+
     def grip(self) -> Grip:
         """Pad normal forces and finger contacts with the object, from MuJoCo's contacts."""
         self._require_reset()

@@ -1,6 +1,6 @@
 """How much a model's predictions lean on the objects' colours.
 
-    python tools/hue_probe.py MODEL_DIR [MODEL_DIR ...]
+    python tools/hue_probe.py MODEL_DIR [MODEL_DIR ...] [--data DATA_DIR,DATA_DIR...]
 
 For each `regrasp train --out` folder: a fixed draw of 3,000 examples of its validation
 split (the held-out training objects), scored with the front images as they are and turned
@@ -8,7 +8,9 @@ about the grey axis by a third and by two thirds of a turn (red to green to blue
 `train.augment.hue_rotation_matrices`), everything else unchanged. The objects' colours are
 drawn independently of every physical property (docs/objects.md), so a model that has learned
 the physics should score the three alike; accuracy, ROC-AUC and the mean calibrated
-prediction for each.
+prediction for each. ``--data``: the examples of the model's split from these datasets
+instead of its own, the same trials in other colours (`collect --object-colour`: a model
+trained on drawn colours scored on the objects' own, and the other way round).
 """
 
 from __future__ import annotations
@@ -48,9 +50,12 @@ class Turned(torch.utils.data.Dataset):
         return item
 
 
-def probe(model_dir: Path) -> list[tuple[str, float, float, float]]:
+def probe(model_dir: Path, data: list[Path] | None = None) -> list[tuple[str, float, float, float]]:
     config = json.loads((model_dir / "config.json").read_text())
-    val = load_split(model_dir, "val", GraspDataset([Path(d) for d in config["data"]]))
+    own = [Path(d) for d in config["data"]]
+    if data is not None and len(data) != len(own):
+        sys.exit(f"--data: {len(data)} folders for a model trained on {len(own)}")
+    val = load_split(model_dir, "val", GraspDataset(data or own), other_folders=bool(data))
     rows = np.random.default_rng(0).choice(len(val), min(EXAMPLES, len(val)), replace=False)
     val = val.subset(np.sort(rows))
     model = model_from_checkpoint(load_checkpoint(model_dir))
@@ -67,12 +72,19 @@ def probe(model_dir: Path) -> list[tuple[str, float, float, float]]:
 
 
 def main() -> None:
-    if len(sys.argv) < 2:
+    args, data = sys.argv[1:], None
+    if "--data" in args:
+        i = args.index("--data")
+        if i + 1 >= len(args):
+            sys.exit("--data needs a comma-separated list of dataset folders")
+        data, args = [Path(d) for d in args[i + 1].split(",")], args[:i] + args[i + 2 :]
+    if not args:
         sys.exit(__doc__)
     torch.set_num_threads(2)
-    for arg in sys.argv[1:]:
-        print(f"{arg}: {EXAMPLES} validation examples (held-out training objects)")
-        for name, acc, auc, mean_p in probe(Path(arg)):
+    for arg in args:
+        where = f" of {', '.join(map(str, data))}" if data else ""
+        print(f"{arg}: {EXAMPLES} validation examples{where} (held-out training objects)")
+        for name, acc, auc, mean_p in probe(Path(arg), data):
             print(f"  {name:<12} accuracy {acc:6.1%}  AUC {auc:.3f}  mean prediction {mean_p:6.1%}")
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from pathlib import Path
 import pytest
 import torch
 
+from regrasp.errors import RegraspError
 from regrasp.model.checkpoint import CheckpointError, load_checkpoint, model_from_checkpoint
 from regrasp.train.config import TRAIN_PRESETS
 from regrasp.train.crossval import crossval
@@ -42,9 +44,10 @@ def test_outputs_and_metrics(trained):
     assert rows[-1].split(",")[3] != ""  # validation accuracy logged at the end
 
 
-def test_splits_and_the_worlds_config_travel_with_the_model(trained, small_dataset):
-    """splits.json names every trial once (the analyses read it back); the checkpoint carries
-    the simulation config of the data's collection.json."""
+def test_splits_and_the_worlds_config_travel_with_the_model(trained, small_dataset, tmp_path):
+    """splits.json names every trial once (the analyses read it back), and reads back on a
+    copy of the data only when asked to; the checkpoint carries the simulation config of the
+    data's collection.json."""
     import numpy as np
 
     from regrasp.data.dataset import GraspDataset
@@ -61,6 +64,12 @@ def test_splits_and_the_worlds_config_travel_with_the_model(trained, small_datas
     val = load_split(out, "val", everything)
     assert len(val) == metrics["n_val"]
     assert set(np.unique(val.trial_keys())) == keys[SPLIT_NAMES.index("val")]
+    copy = tmp_path / "d"  # the same trials in another folder
+    shutil.copytree(small_dataset, copy)
+    with pytest.raises(RegraspError, match="the splits refer to"):
+        load_split(out, "val", GraspDataset(copy))
+    moved = load_split(out, "val", GraspDataset(copy), other_folders=True)
+    np.testing.assert_array_equal(moved.trial_keys(), val.trial_keys())
     collected = json.loads((small_dataset / "collection.json").read_text())
     sim = sim_config_of(load_checkpoint(out))
     assert sim == SimConfig.from_dict(collected["collect_config"]["sim"]) == SimConfig()

@@ -128,10 +128,15 @@ def _saved_splits(folder: Path) -> dict:
     return json.loads(path.read_text())
 
 
-def load_split(folder: Path, name: str, ds: GraspDataset) -> GraspDataset:
-    """The rows of ``ds`` (opened on the same folders) in the saved split ``name``."""
+def load_split(
+    folder: Path, name: str, ds: GraspDataset, other_folders: bool = False
+) -> GraspDataset:
+    """The rows of ``ds`` (opened on the same folders) in the saved split ``name``. With
+    ``other_folders``, ``ds`` may open other folders holding the same trials in the same
+    order (a collection run again with other settings that leave its trials, e.g. `collect
+    --object-colour`): the split's trials of those."""
     saved = _saved_splits(folder)
-    if saved["data"] != [str(r) for r in ds.roots]:
+    if not other_folders and saved["data"] != [str(r) for r in ds.roots]:
         raise RegraspError(
             f"{Path(folder) / SPLITS_FILE}: the splits refer to {saved['data']}, not "
             f"{[str(r) for r in ds.roots]}"

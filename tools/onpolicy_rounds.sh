@@ -13,8 +13,9 @@
 # of the same splits). THREADS (2): every training's PyTorch threads, fixed so that the
 # weights do not depend on what else runs at its start. OBJECT_COLOUR=random (own, the
 # recipe: each object in its own colour) paints each trial's object a colour of its own
-# (`collect --object-colour`). Resumable: every stage keeps what it finished. Run from the
-# repository root after `make .venv/.installed`:
+# (`collect --object-colour`). SEED (11): the first collection's seed, round r's SEED + r.
+# Resumable: every stage keeps what it finished. Run from the repository root after
+# `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
 # then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
 set -euo pipefail
@@ -30,6 +31,7 @@ ENSEMBLE=${ENSEMBLE:-1}
 ENSEMBLE_SAMPLE=${ENSEMBLE_SAMPLE:-all}
 THREADS=${THREADS:-2}
 OBJECT_COLOUR=${OBJECT_COLOUR:-own}
+SEED=${SEED:-11}
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -51,7 +53,7 @@ train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0
     --threads "$THREADS" "${extra[@]}"
 }
 
-timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed 11 \
+timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed "$SEED" \
   --branches 16 --force-sweep "$FORCE_SWEEP" --object-colour "$OBJECT_COLOUR" \
   --out "$B/data_r0" --no-progress
 data=("$B/data_r0")
@@ -60,8 +62,9 @@ iterations=$ITER
 train r0 "$iterations" "${data[@]}"
 for r in $(seq 1 "$ROUNDS"); do
   timed "collect_r$r" $R collect --objects train --trials "$ROUND_STATES" --workers 2 \
-    --seed $((11 + r)) --branches 16 --force-sweep "$FORCE_SWEEP" \
-    --object-colour "$OBJECT_COLOUR" --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" --no-progress
+    --seed $((SEED + r)) --branches 16 --force-sweep "$FORCE_SWEEP" \
+    --object-colour "$OBJECT_COLOUR" --policy "$B/models/r$((r - 1))" --out "$B/data_r$r" \
+    --no-progress
   data+=("$B/data_r$r")
   iterations=$ITER
   [ "$r" = "$ROUNDS" ] && iterations=$FINAL_ITER

@@ -47,7 +47,7 @@ class Sensing:
 
     def set_object_colour(self, rgba) -> None:
         """Paint the object (what the camera sees; nothing physical, the GelSights image depth)
-        in ``rgba``, one colour or one a geom, until the next ``reset``."""
+        in ``rgba``, one colour or one for each geom, until the next ``reset``."""
         self._require_reset()
         self.model.geom_rgba[sorted(self._obj_geoms)] = rgba
 

@@ -55,6 +55,15 @@ def add_parser(sub) -> None:
         default=None,
         help="with --policy: the fraction of trials with a random regrasp (0.2)",
     )
+    _add_branch_options(p)
+    add_policy_options(p)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_force(p)
+    p.set_defaults(run=run, kept="finished shards are kept; the same command resumes")
+
+
+def _add_branch_options(p) -> None:
+    """--branches, --force-sweep, --max-depth: counterfactual branches of each state."""
     p.add_argument(
         "--branches",
         type=int,
@@ -77,10 +86,6 @@ def add_parser(sub) -> None:
         help="with --policy and --branches: the most regrasps the policy makes before its "
         "state is branched, uniform from 0 (default: the regrasp limit, 10)",
     )
-    add_policy_options(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_force(p)
-    p.set_defaults(run=run, kept="finished shards are kept; the same command resumes")
 
 
 def _on_policy(args):

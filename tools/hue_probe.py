@@ -15,6 +15,7 @@ trained on drawn colours scored on the objects' own, and the other way round).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -72,19 +73,19 @@ def probe(model_dir: Path, data: list[Path] | None = None) -> list[tuple[str, fl
 
 
 def main() -> None:
-    args, data = sys.argv[1:], None
-    if "--data" in args:
-        i = args.index("--data")
-        if i + 1 >= len(args):
-            sys.exit("--data needs a comma-separated list of dataset folders")
-        data, args = [Path(d) for d in args[i + 1].split(",")], args[:i] + args[i + 2 :]
-    if not args:
-        sys.exit(__doc__)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("models", nargs="+", type=Path, help="`regrasp train --out` folders")
+    parser.add_argument(
+        "--data",
+        type=lambda text: [Path(d) for d in text.split(",")],
+        help="comma-separated dataset folders holding the models' trials in other colours",
+    )
+    args = parser.parse_args()
     torch.set_num_threads(2)
-    for arg in args:
-        where = f" of {', '.join(map(str, data))}" if data else ""
-        print(f"{arg}: {EXAMPLES} validation examples{where} (held-out training objects)")
-        for name, acc, auc, mean_p in probe(Path(arg), data):
+    where = f" of {', '.join(map(str, args.data))}" if args.data else ""
+    for model in args.models:
+        print(f"{model}: {EXAMPLES} validation examples{where} (held-out training objects)")
+        for name, acc, auc, mean_p in probe(model, args.data):
             print(f"  {name:<12} accuracy {acc:6.1%}  AUC {auc:.3f}  mean prediction {mean_p:6.1%}")
 
 

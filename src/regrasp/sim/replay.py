@@ -35,7 +35,7 @@ class Replay:
             "background_left": self._background["left"].copy(),
             "background_right": self._background["right"].copy(),
             "gel": self._gel,
-            "object_rgba": self.object_colour(),  # a colour drawn per trial, when there is one
+            "object_rgba": self.object_colour(),  # its own, or one drawn for the trial
             # Everything MuJoCo derived at this moment (contacts, their forces, sensors) as the
             # step left it, so that a branch from this state reads exactly what the straight
             # run read (an mj_forward at the restored state differs by about 2e-5 N).
@@ -57,8 +57,7 @@ class Replay:
         self.model.pair_friction[:] = state["pair_friction"]
         self._background = {s: np.array(state[f"background_{s}"]) for s in SIDES}
         self._gel = int(state["gel"])
-        if "object_rgba" in state:
-            self.set_object_colour(state["object_rgba"])
+        self.set_object_colour(state["object_rgba"])
         derived = state.get("derived")
         if derived is not None and _same_sizes(derived, self.data):
             mujoco.mj_copyData(self.data, self.model, derived)  # the step's own derived data

@@ -245,3 +245,32 @@ def test_an_observation_without_depth_is_the_same_observation_less_the_depth(wor
     assert set(full) - {F.DEPTH} == set(lean)
     for key, value in lean.items():
         np.testing.assert_array_equal(value, full[key], err_msg=key)
+
+
+def test_a_half_turn_of_the_gripper_exchanges_its_gelsights(world):
+    """Turned half a turn about its centre, the gripper is itself with the fingers exchanged
+    (regrasp.model.symmetry): a marble grasped off-centre prints on the left GelSight what it
+    printed on the right, the pads press alike and the front camera sees the same scene."""
+
+    def grasp_at(yaw):
+        world.reset("marble", (0.0, 0.0, 0.0))
+        p = world.object_position()
+        off = 0.004 * np.array([np.cos(0.3), np.sin(0.3)])  # along the pads, 4 mm
+        world.move_to([p[0] + off[0], p[1] + off[1], p[2] + 0.0015, yaw])
+        world.close(4.0)
+        return world.observe(depth=False), world.grip()
+
+    def change(obs, side):  # the print, pixel noise and the frame's offset averaged away
+        d = obs[f"tactile_{side}"].astype(float) - obs[f"tactile_{side}_background"]
+        d = ndimage.gaussian_filter(d, (3, 3, 0))
+        return d - d.mean(axis=(0, 1))
+
+    here, grip_here = grasp_at(0.3)
+    there, grip_there = grasp_at(0.3 + np.pi)
+    sides_differ = np.abs(change(here, "left") - change(here, "right")).mean()
+    assert sides_differ > 2.0  # off-centre: the two prints are far apart
+    for side, other in (("left", "right"), ("right", "left")):
+        assert np.abs(change(there, side) - change(here, other)).mean() < 0.1 * sides_differ
+    assert grip_there.force_left_n == pytest.approx(grip_here.force_right_n, rel=0.01)
+    assert grip_there.force_right_n == pytest.approx(grip_here.force_left_n, rel=0.01)
+    assert np.abs(there["rgb"].astype(float) - here["rgb"]).mean() < 0.5

@@ -25,7 +25,7 @@ def claim(args, kind: str) -> Path:
 
 def add_training_options(parser) -> None:
     """--workers, --precision, --threads, --rank-weight, --rank-group, --hue-augment,
-    --fusion-layers and --pool (``train.config.train_config``'s overrides)."""
+    --fusion-layers, --pool and --half-turn (``train.config.train_config``'s overrides)."""
     parser.add_argument("--workers", type=int, default=None, help="DataLoader workers")
     parser.add_argument(
         "--precision",
@@ -75,6 +75,13 @@ def add_training_options(parser) -> None:
         choices=POOLS,
         help="the image stacks' last pooling: avg (the paper's) or avg_keypoints, which adds "
         "where each feature map is strongest",
+    )
+    parser.add_argument(
+        "--half-turn",
+        action="store_true",
+        default=None,
+        help="read every state in the first grasps' yaw range by the gripper's half-turn "
+        "symmetry (not the paper's; docs/model.md)",
     )
 
 

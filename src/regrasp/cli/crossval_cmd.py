@@ -51,6 +51,7 @@ def run(args) -> int:
         hue_augment=args.hue_augment,
         fusion_layers=args.fusion_layers,
         pool=args.pool,
+        half_turn=args.half_turn,
     )
     variants = tuple(args.variants) if args.variants else None
     claim(args, "crossval")

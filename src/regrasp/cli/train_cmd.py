@@ -86,6 +86,7 @@ def run(args) -> int:
         args.hue_augment,
         args.fusion_layers,
         args.pool,
+        args.half_turn,
     )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")

@@ -19,13 +19,19 @@ from regrasp.data.schema import IMAGE_FIELDS, KINDS, NO_ACTION_KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index, state_row_of
 from regrasp.errors import ConfigError
 
+# The columns of ``action_vector``'s 13 numbers.
+POSE_COLUMNS = slice(5, 9)  # the state's gripper pose: x, y, z (m), yaw (rad)
+YAW_COLUMN = POSE_COLUMNS.stop - 1
+GRIPPER_FRAME_COLUMNS = slice(9, 12)  # the motion in the state's gripper frame (m)
+TARGET_FORCE_COLUMN = 12  # the commanded force (N)
+
 
 def action_vector(
     action: np.ndarray, pose: np.ndarray, gripper_frame: np.ndarray, force_after_n: np.ndarray
 ) -> np.ndarray:
     """13 numbers: the paper's 12 (motion, rotation, force change (5), pose (4), motion in the
     gripper frame (3)), then the regrasp's commanded force (N), which only a model with
-    ``use_target_force`` reads (``model.network.TARGET_FORCE_COLUMN``)."""
+    ``use_target_force`` reads (``TARGET_FORCE_COLUMN``)."""
     force = np.asarray(force_after_n, dtype=np.float64)[..., None]
     return np.concatenate([action, pose, gripper_frame, force], axis=-1).astype(np.float32)
 

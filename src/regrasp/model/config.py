@@ -55,6 +55,10 @@ class ModelConfig:
     # action has only the force change, which from open fingers is relative to a released
     # force the state does not show; with it the model can tell what force it is choosing.
     use_target_force: bool = False
+    # Not the paper's: every state read in the first grasps' yaw range, [-pi/2, pi/2), by the
+    # gripper's half-turn symmetry (model.symmetry): the pose's yaw modulo pi, and for an odd
+    # number of half-turns the GelSights exchanged and the gripper-frame motion's x, y negated.
+    half_turn: bool = False
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -147,15 +151,19 @@ NO_ACTION_VARIANTS = tuple(v for v, flags in VARIANTS.items() if not flags["use_
 
 
 def model_config(
-    preset: str, variant: str, fusion_layers: int | None = None, pool: str | None = None
+    preset: str,
+    variant: str,
+    fusion_layers: int | None = None,
+    pool: str | None = None,
+    half_turn: bool | None = None,
 ) -> ModelConfig:
-    """The preset's network with the variant's inputs; ``fusion_layers`` and ``pool``
-    override the preset's (None: keep it)."""
+    """The preset's network with the variant's inputs; ``fusion_layers``, ``pool`` and
+    ``half_turn`` override the preset's (None: keep it)."""
     if preset not in PRESETS:
         raise ConfigError("preset", f"must be one of {', '.join(PRESETS)}, got {preset!r}")
     if variant not in VARIANTS:
         raise ConfigError("variant", f"must be one of {', '.join(VARIANTS)}, got {variant!r}")
-    changes = {"fusion_layers": fusion_layers, "pool": pool}
+    changes = {"fusion_layers": fusion_layers, "pool": pool, "half_turn": half_turn}
     return replace(
         PRESETS[preset], **VARIANTS[variant], **{k: v for k, v in changes.items() if v is not None}
     )

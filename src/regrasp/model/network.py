@@ -19,13 +19,13 @@ import torchvision
 from torch import nn
 
 from regrasp import fields
+from regrasp.data.dataset import POSE_COLUMNS, TARGET_FORCE_COLUMN
 from regrasp.errors import ConfigError, RegraspError, first_line
 from regrasp.model.config import ModelConfig
+from regrasp.model.symmetry import canonical_action_vectors, exchanged_sides
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
-POSE_COLUMNS = slice(5, 9)  # of the 13-number action vector (data.dataset.action_vector)
-TARGET_FORCE_COLUMN = 12  # the commanded force (N): read only with cfg.use_target_force
 
 
 def resize_uint8(images: torch.Tensor, size_px: int, fast: bool = True) -> torch.Tensor:
@@ -171,6 +171,8 @@ class VisuoTactileNet(nn.Module):
         """The paper's 12 numbers, 8 without the pose (the no_pose variant), and the commanded
         force after them with ``use_target_force`` (not normalised)."""
         a = action_vector.to(self.action_mean.device).float()
+        if self.cfg.half_turn:
+            a = canonical_action_vectors(a)
         pose = range(POSE_COLUMNS.start, POSE_COLUMNS.stop)
         keep = [c for c in range(TARGET_FORCE_COLUMN) if self.cfg.use_pose or c not in pose]
         if self.cfg.use_target_force:
@@ -191,9 +193,20 @@ class VisuoTactileNet(nn.Module):
             feats.append(self.vision(self._rgb(batch, generator)))
         if self.cfg.use_tactile:
             left, right = (self._tactile(batch, side, generator) for side in fields.SIDES)
-            both = self.tactile(torch.cat([left, right]))  # one pass, shared weights
-            feats += list(both.chunk(2))
+            left, right = self.tactile(torch.cat([left, right])).chunk(2)  # shared weights
+            if self.cfg.half_turn:
+                left, right = self._half_turned(batch, left, right)
+            feats += [left, right]
         return self.fuse_state(torch.cat(feats, dim=1))
+
+    def _half_turned(self, batch: dict, left: torch.Tensor, right: torch.Tensor):
+        """The two GelSights' features, exchanged for the states an odd number of half-turns
+        from the canonical yaw range (``model.symmetry``)."""
+        if fields.POSE not in batch:
+            raise RegraspError("a half_turn model reads the state's pose: the batch has none")
+        swap = exchanged_sides(torch.as_tensor(batch[fields.POSE]).reshape(-1, 4))
+        swap = swap.to(left.device)[:, None]
+        return torch.where(swap, right, left), torch.where(swap, left, right)
 
     def score(self, state: torch.Tensor, action_vector: torch.Tensor | None) -> torch.Tensor:
         """Logits (N,) for states (N or 1, fusion_hidden) and action vectors (N, 13)."""

@@ -13,6 +13,7 @@ import copy
 import numpy as np
 import torch
 
+from regrasp import fields as F
 from regrasp.data.schema import IMAGE_FIELDS
 from regrasp.model.config import resolve_precision
 from regrasp.model.ensemble import Ensemble, members_of
@@ -20,13 +21,15 @@ from regrasp.model.network import VisuoTactileNet
 
 
 def _one(state: dict) -> dict:
-    """The state's images as a batch of one (an observation or a dataset item: other keys
-    are ignored; the batch axis is added to unbatched arrays or tensors)."""
+    """The state's images and pose as a batch of one (an observation or a dataset item: other
+    keys are ignored; the batch axis is added to unbatched arrays or tensors)."""
     out = {}
     for key in IMAGE_FIELDS:
         value = state[key]
         t = torch.as_tensor(np.asarray(value)) if not torch.is_tensor(value) else value
         out[key] = t if t.ndim == 4 else t.unsqueeze(0)
+    if F.POSE in state:  # read by a half_turn model (model.symmetry)
+        out[F.POSE] = torch.as_tensor(np.asarray(state[F.POSE], dtype=np.float32)).reshape(1, 4)
     return out
 
 

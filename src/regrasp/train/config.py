@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 from regrasp import fields as F
 from regrasp.data.schema import KINDS
 from regrasp.errors import ConfigError
+from regrasp.model.config import ModelConfig, model_config
 
 ENSEMBLE_SAMPLES = ("bootstrap", "all", "seeds")
 
@@ -64,11 +65,17 @@ class TrainConfig:
     # fields of those names, saved in the checkpoint's model config); None: the preset's.
     fusion_layers: int | None = None
     pool: str | None = None
+    half_turn: bool | None = None  # ModelConfig.half_turn (model.symmetry); None: the preset's
 
     @property
     def resampled(self) -> bool:
         """Whether this run is an ensemble member on a bootstrap sample of the objects."""
         return self.bootstrap >= 0 and self.ensemble_sample == "bootstrap"
+
+    def network(self, preset: str, variant: str) -> ModelConfig:
+        """The network this run trains: the preset's with the variant's inputs and this
+        run's network fields (``fusion_layers``, ``pool``, ``half_turn``)."""
+        return model_config(preset, variant, self.fusion_layers, self.pool, self.half_turn)
 
     @property
     def init_seed(self) -> int:
@@ -121,6 +128,7 @@ def train_config(
     hue_augment: bool | None = None,
     fusion_layers: int | None = None,
     pool: str | None = None,
+    half_turn: bool | None = None,
 ) -> TrainConfig:
     """The preset's training config with the command line's overrides. Changing the
     iterations stretches the schedule: the learning-rate drop stays at 7/9 of the run."""
@@ -137,5 +145,6 @@ def train_config(
         "hue_augment": hue_augment,
         "fusion_layers": fusion_layers,
         "pool": pool,
+        "half_turn": half_turn,
     }
     return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -32,7 +32,7 @@ from regrasp.data.dataset import GraspDataset, dataset_roots
 from regrasp.data.splits import member_subsets, save_splits, split_rows
 from regrasp.errors import ConfigError
 from regrasp.model.checkpoint import CHECKPOINT_FILE
-from regrasp.model.config import NO_ACTION_VARIANTS, model_config
+from regrasp.model.config import NO_ACTION_VARIANTS
 from regrasp.train.augment import HUE_SEED_OFFSET, rotate_hue
 from regrasp.train.batching import (
     CachedExamples,
@@ -83,7 +83,7 @@ def train(
     a longer job); ``resume`` continues it exactly. Metrics are written when it completes."""
     roots, out = dataset_roots(data), Path(out)
     cfg = cfg or TRAIN_PRESETS.get(preset, TrainConfig())
-    network = model_config(preset, variant, cfg.fusion_layers, cfg.pool)  # before any data
+    network = cfg.network(preset, variant)  # before any data
     if cfg.iterations < 1:
         raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
     if cfg.threads < 0:

@@ -24,7 +24,7 @@ from regrasp.model.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from regrasp.model.config import ModelConfig, model_config, resolve_precision
+from regrasp.model.config import ModelConfig, resolve_precision
 from regrasp.model.network import VisuoTactileNet, load_pretrained
 from regrasp.train.config import TrainConfig
 
@@ -181,7 +181,7 @@ def build_run(
     rank, world, device = _ddp()
     ckpt_path = out / CHECKPOINT_FILE
     torch.manual_seed(cfg.init_seed)  # an ensemble member's own init
-    model = VisuoTactileNet(model_config(preset, variant, cfg.fusion_layers, cfg.pool))
+    model = VisuoTactileNet(cfg.network(preset, variant))
     fingerprint = dataset_fingerprint(roots)
     state = _resumed(ckpt_path, variant, preset, fingerprint, roots) if resume else None
     cfg = _resolved(cfg, device, world, None if state is None else state["train_config"])

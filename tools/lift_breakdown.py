@@ -6,7 +6,10 @@ For each `regrasp evaluate --out` folder (its episodes.jsonl): the episodes lift
 (the calibrated prediction above the threshold) and by the limit, how many of each held, and
 the mean signed turn of their regrasps; for the forced ones the medians of the episode's
 highest predicted success (and which regrasp had it), of its last, of its summed vertical
-motion and of its summed turn; then the objects with the most forced lifts.
+motion and of its summed turn; then the objects with the most forced lifts; last, the share of
+decisions, and of the lifted grasps, at a yaw an odd number of half-turns from the first
+grasps' range [-90, 90) degrees (expected over the first grasp's uniform yaw, as the episodes
+do not record it; `regrasp.model.symmetry`).
 """
 
 from __future__ import annotations
@@ -48,6 +51,29 @@ def mean_turn_deg(es: list[dict]) -> float:
     return float(np.mean(turns)) if turns else float("nan")
 
 
+def outside_share(turn_deg: float) -> float:
+    """The chance that a first grasp's yaw, uniform in [-90, 90) degrees, turned by
+    ``turn_deg`` lies an odd number of half-turns from that range."""
+    c = abs(turn_deg) % 360.0
+    return (c if c <= 180.0 else 360.0 - c) / 180.0
+
+
+def half_turn_line(eps: list[dict]) -> str:
+    at_decision, lifted = [], {True: [], False: []}
+    for e in eps:
+        turned = 0.0
+        for a in e["actions"]:
+            at_decision.append(outside_share(turned))  # the state this regrasp was chosen in
+            turned += math.degrees(a["dyaw_rad"])
+        lifted[e["forced_lift"]].append(outside_share(turned))
+    mean = {k: float(np.mean(v)) if v else float("nan") for k, v in lifted.items()}
+    return (
+        f"  an odd half-turn from the first grasps' yaw range: {np.mean(at_decision):.0%} of "
+        f"{len(at_decision)} decisions; lifted grasps {mean[False]:.0%} (chosen), "
+        f"{mean[True]:.0%} (forced)"
+    )
+
+
 def summary(folder: Path) -> str:
     eps = episodes(folder)
     forced = [e for e in eps if e["forced_lift"]]
@@ -71,6 +97,7 @@ def summary(folder: Path) -> str:
         )
         top = Counter(e["object_name"] for e in forced).most_common(5)
         lines.append("  most forced: " + ", ".join(f"{o} {n}" for o, n in top))
+    lines.append(half_turn_line(eps))
     return "\n".join(lines)
 
 

@@ -14,6 +14,8 @@
 # weights do not depend on what else runs at its start. OBJECT_COLOUR=random (own, the
 # recipe: each object in its own colour) paints each trial's object a colour of its own
 # (`collect --object-colour`). SEED (11): the first collection's seed, round r's SEED + r.
+# HALF_TURN=1 (0, the recipe) trains every model with `--half-turn` (`model.symmetry`), so the
+# on-policy rounds are reached by such models too.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
 #   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
@@ -32,6 +34,9 @@ ENSEMBLE_SAMPLE=${ENSEMBLE_SAMPLE:-all}
 THREADS=${THREADS:-2}
 OBJECT_COLOUR=${OBJECT_COLOUR:-own}
 SEED=${SEED:-11}
+HALF_TURN=${HALF_TURN:-0}
+network=()
+[ "$HALF_TURN" = 1 ] && network+=(--half-turn)
 mkdir -p "$B/models"
 
 timed() {  # timed NAME CMD...: run CMD once, its wall-clock seconds in $B/NAME.s
@@ -50,7 +55,7 @@ train() {  # train NAME ITERATIONS DATA...: the paper's network and loss, fold 0
   rm -f "$B/train_$name.s"
   timed "train_$name" $R train "$@" --variant tactile_vision --preset cpu \
     --iterations "$iterations" --folds 5 --fold 0 --out "$B/models/$name" --no-progress \
-    --threads "$THREADS" "${extra[@]}"
+    --threads "$THREADS" "${network[@]}" "${extra[@]}"
 }
 
 timed collect_r0 $R collect --objects train --trials "$STATES0" --workers 2 --seed "$SEED" \
@@ -76,7 +81,8 @@ if [ "$ENSEMBLE" -gt 1 ]; then  # the last model's data, schedule and split, K m
   timed "train_$e" $R train "${data[@]}" --variant tactile_vision --preset cpu \
     --iterations "$iterations" --folds 5 --fold 0 --ensemble "$ENSEMBLE" \
     --ensemble-sample "$ENSEMBLE_SAMPLE" \
-    --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --threads "$THREADS" --no-progress
+    --first-member "$B/models/r$ROUNDS" --out "$B/models/$e" --threads "$THREADS" \
+    "${network[@]}" --no-progress
 fi
 {  # every stage's seconds and their sum
   echo "{"

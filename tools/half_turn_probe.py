@@ -15,7 +15,6 @@ rankings, and how often the twin's best regrasp is in the recorded reading's top
 
 from __future__ import annotations
 
-import math
 import sys
 
 import numpy as np
@@ -23,20 +22,8 @@ from scipy.stats import spearmanr
 
 from regrasp import fields as F
 from regrasp.evaluate.analyses import held_out_states
+from regrasp.model.symmetry import half_turned_state
 from regrasp.plan.actions import action_vectors, sample_candidates
-
-
-def twin(state: dict) -> dict:
-    out = dict(state)
-    for a, b in (F.SIDES, F.SIDES[::-1]):
-        out[F.TACTILE[a]], out[F.TACTILE_BACKGROUND[a]] = (
-            state[F.TACTILE[b]],
-            state[F.TACTILE_BACKGROUND[b]],
-        )
-    pose = state[F.POSE].clone()
-    pose[3] = pose[3] - math.pi * (1.0 if float(pose[3]) >= 0 else -1.0)
-    out[F.POSE] = pose
-    return out
 
 
 def main(argv: list[str]) -> int:
@@ -48,7 +35,7 @@ def main(argv: list[str]) -> int:
     for s in states:
         c = sample_candidates(rng, 400, 0)
         p = []
-        for view in (s, twin(s)):
+        for view in (s, half_turned_state(s)):
             pose = view[F.POSE].numpy().astype(float)
             vec = action_vectors(c, pose, float(s[F.FORCE_BEFORE]))
             p.append(scorer.probabilities(scorer.encode(view), vec))

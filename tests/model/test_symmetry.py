@@ -13,7 +13,12 @@ import torch
 from regrasp import fields as F
 from regrasp.model.config import model_config
 from regrasp.model.network import VisuoTactileNet
-from regrasp.model.symmetry import canonical_action_vectors, exchanged_sides, half_turns
+from regrasp.model.symmetry import (
+    canonical_action_vectors,
+    exchanged_sides,
+    half_turned_state,
+    half_turns,
+)
 from regrasp.plan.actions import action_vectors
 from regrasp.plan.scoring import FastScorer
 
@@ -53,16 +58,6 @@ def _state(seed: int, yaw: float) -> dict:
     return state
 
 
-def _half_turned(state: dict) -> dict:
-    """The same physical state with the gripper turned half a turn: GelSights exchanged."""
-    twin = dict(state)
-    for side, other in (F.SIDES, F.SIDES[::-1]):
-        twin[F.TACTILE[side]] = state[F.TACTILE[other]]
-        twin[F.TACTILE_BACKGROUND[side]] = state[F.TACTILE_BACKGROUND[other]]
-    twin[F.POSE] = state[F.POSE] + torch.tensor([0.0, 0.0, 0.0, math.pi])
-    return twin
-
-
 def _scores(net: VisuoTactileNet, state: dict, motions: np.ndarray) -> np.ndarray:
     scorer = FastScorer(net, precision="fp32")
     vectors = action_vectors(motions, state[F.POSE].numpy().astype(float), 10.0)
@@ -76,12 +71,12 @@ def test_a_half_turn_model_scores_a_state_and_its_twin_alike(yaw):
     low, high = [-0.02] * 3 + [-0.3, 4.0], [0.02] * 3 + [0.3, 25.0]
     motions = np.random.default_rng(0).uniform(low, high, (64, 5))
     state = _state(1, yaw)
-    here, there = _scores(net, state, motions), _scores(net, _half_turned(state), motions)
+    here, there = _scores(net, state, motions), _scores(net, half_turned_state(state), motions)
     np.testing.assert_allclose(there, here, atol=1e-5)
     # The same weights reading the raw pose tell the twins apart; inside the range they agree.
     raw = VisuoTactileNet(model_config("tiny", "tactile_vision")).eval()
     raw.load_state_dict(net.state_dict())
-    assert np.abs(_scores(raw, _half_turned(state), motions) - here).max() > 1e-3
+    assert np.abs(_scores(raw, half_turned_state(state), motions) - here).max() > 1e-3
     np.testing.assert_allclose(_scores(raw, state, motions), here, atol=1e-6)
 
 

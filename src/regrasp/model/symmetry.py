@@ -19,6 +19,7 @@ import math
 
 import torch
 
+from regrasp import fields as F
 from regrasp.data.dataset import GRIPPER_FRAME_COLUMNS, YAW_COLUMN
 
 GRIPPER_FRAME_XY = slice(GRIPPER_FRAME_COLUMNS.start, GRIPPER_FRAME_COLUMNS.start + 2)
@@ -43,3 +44,17 @@ def canonical_action_vectors(vectors: torch.Tensor) -> torch.Tensor:
 def exchanged_sides(pose: torch.Tensor) -> torch.Tensor:
     """(B,) bool: the states (poses (B, 4)) whose GelSights the canonical view exchanges."""
     return half_turns(pose[:, 3]) % 2 == 1
+
+
+def half_turned_state(state: dict) -> dict:
+    """The same physical state read the other way round (a new dict; the images are shared):
+    the two GelSights' frames and backgrounds exchanged and the pose's yaw a half-turn
+    towards zero (into [-pi/2, pi/2) from outside it, out of it from inside)."""
+    out = dict(state)
+    for side, other in (F.SIDES, F.SIDES[::-1]):
+        out[F.TACTILE[side]] = state[F.TACTILE[other]]
+        out[F.TACTILE_BACKGROUND[side]] = state[F.TACTILE_BACKGROUND[other]]
+    pose = torch.as_tensor(state[F.POSE]).clone()
+    pose[3] = pose[3] - math.pi * (1.0 if float(pose[3]) >= 0 else -1.0)
+    out[F.POSE] = pose
+    return out

@@ -83,9 +83,14 @@ def test_the_measurement_pairs_the_model_with_vision_and_the_cylinder(built, cap
     stem = TEST_OBJECTS.stem
     table2 = (out / TABLE2_FILE).read_text()
     assert f"| {stem} |" in table2 and "recipe minus cylinder" in table2 and "replay" in table2
-    for policy in ("recipe", "vision", "cylinder"):
+    for policy, recipe in (
+        ("recipe", "paper"),
+        ("recommended", "recommended"),
+        ("vision", "paper"),
+    ):
         config = json.loads((out / "table2" / policy / stem / "config.json").read_text())
         assert config["world"] == "realistic" and config["trials"] == 1
+        assert config["recipe"] == recipe and config["policy_config"] is not None
     assert json.loads((out / "table2" / "recipe" / stem / "config.json").read_text())[
         "checkpoint"
     ] == str(model)

@@ -192,11 +192,21 @@ class _Recipe:
         return "\n".join(lines) + "\n"
 
 
+# The measurement's policies: (column, model or None for the cylinder, policy recipe)
+MEASURED = (
+    ("recipe", "model", "paper"),
+    ("recommended", "model", "recommended"),
+    ("vision", "vision", "paper"),
+    ("cylinder", None, "paper"),
+)
+
+
 class _Table2:
-    """The recipe's measurement: Table 2 of its model with the paper's recipe, a vision-only
-    model trained on the same data and the cylinder baseline on the same placements (seed 0,
-    ``grasps`` per object), their paired differences, and the model's counterfactual replay
-    (one start per object of every set, ``oracle_actions`` regrasps)."""
+    """The recipe's measurement: Table 2 of its model with the paper's policy recipe and the
+    recommended one, a vision-only model trained on the same data and the cylinder baseline on
+    the same placements (seed 0, ``grasps`` per object), their paired differences, and the
+    model's counterfactual replay (one start per object of every set, ``oracle_actions``
+    regrasps)."""
 
     def __init__(self, recipe: _Recipe, grasps: int, sets: tuple[str, ...]):
         self.r, self.grasps, self.sets = recipe, check_count("grasps", grasps, 1, 10_000), sets
@@ -211,13 +221,19 @@ class _Table2:
         folder = self.r.out / "models" / "vision"
         self.r.train_model("train_vision", "vision", folder, s.final_iterations, data)
 
-    def evaluate(self, policy: str, checkpoint: Path | None, set_name: str) -> None:
+    def checkpoint(self, model: str | None) -> Path | None:
+        if model is None:
+            return None
+        return self.model if model == "model" else self.r.out / "models" / model
+
+    def evaluate(self, policy: str, model: str | None, recipe_name: str, set_name: str) -> None:
         from regrasp.evaluate.run import evaluate, write_run_config
         from regrasp.policy.build import build_policy
         from regrasp.policy.config import recipe
         from regrasp.sim.objects import load_object_set
 
-        folder, config, sim = self.folder(policy, set_name), recipe("paper"), self.r.sim
+        checkpoint = self.checkpoint(model)
+        folder, config, sim = self.folder(policy, set_name), recipe(recipe_name), self.r.sim
 
         def run() -> None:
             kind = "cylinder" if checkpoint is None else "learned"
@@ -237,6 +253,7 @@ class _Table2:
             arguments = {
                 "policy": kind,
                 "checkpoint": None if checkpoint is None else str(checkpoint),
+                "recipe": recipe_name,
                 "objects": set_name,
                 "trials": self.grasps,
                 "seed": 0,
@@ -281,17 +298,19 @@ class _Table2:
         lines = [
             f"# Table 2 of the recipe's model ({self.grasps} grasps per object, paired)",
             "",
-            "| objects | the recipe's model | vision, same data | cylinder |",
-            "|---|---|---|---|",
+            "| objects | the recipe's model | the same, recommended policy | vision, same data "
+            "| cylinder |",
+            "|---|---|---|---|---|",
         ]
         diffs = []
         for set_name in self.sets:
             rates = []
-            for policy in ("recipe", "vision", "cylinder"):
+            for policy, _, _ in MEASURED:
                 m = json.loads((self.folder(policy, set_name) / "metrics.json").read_text())
                 rates.append(f"{m['overall']['set_average']:.1%}")
             lines.append(f"| {Path(set_name).stem} | " + " | ".join(rates) + " |")
-            for a, b in (("recipe", "cylinder"), ("recipe", "vision")):
+            pairs = (("recipe", "cylinder"), ("recipe", "vision"), ("recommended", "cylinder"))
+            for a, b in pairs:
                 d = paired_difference(self.folder(a, set_name), self.folder(b, set_name))
                 fileio.write_text(
                     self.r.out / "table2" / f"{a}_minus_{b}_{Path(set_name).stem}.json",
@@ -332,9 +351,8 @@ def run_recipe(
     if table2 is not None:
         table2.train_vision()
         for set_name in table2.sets:
-            table2.evaluate("recipe", table2.model, set_name)
-            table2.evaluate("vision", recipe.out / "models" / "vision", set_name)
-            table2.evaluate("cylinder", None, set_name)
+            for policy, model, recipe_name in MEASURED:
+                table2.evaluate(policy, model, recipe_name, set_name)
         table2.oracle()
         fileio.write_text(Path(out) / TABLE2_FILE, table2.summary())
     return recipe.model(scale.rounds)

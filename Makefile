@@ -26,12 +26,12 @@ bench: $(STAMP)
 	$(BIN)/regrasp plan-bench
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks tools
-	$(BIN)/ruff format --check src tests benchmarks tools
+	$(BIN)/ruff check src tests benchmarks experiments
+	$(BIN)/ruff format --check src tests benchmarks experiments
 
-# Regenerate the built-in object sets (YAML + meshes) from tools/make_object_sets.py.
+# Regenerate the built-in object sets (YAML + meshes) and the rule-book objects (regrasp.sim.catalog).
 objects: $(STAMP)
-	$(BIN)/python tools/make_object_sets.py
+	$(BIN)/python -m regrasp.sim.catalog
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -32,6 +32,7 @@ MAX_FILE_LINES, MAX_FUNCTION_LINES = 400, 60
 OTHER_MEANINGS = {
     ("evaluate/analyses.py", 0.02),  # a probability margin of the force-sweep figure
     ("plan/search.py", 0.02),  # CEM's smallest spread, a fraction of each range
+    ("sim/catalog/sets.py", 0.02),  # the test objects' sizes (m)
     ("sim/world.py", 0.02),  # an object's rest speed (rad/s); 2 cm under the table
 }
 
@@ -157,6 +158,7 @@ PROTOCOL_FIELDS = (
 )
 PROTOCOL_OTHER_MEANINGS = {
     ("train/setup.py", 0.9),  # SGD's momentum
+    ("sim/catalog/sets.py", 0.9),  # the test objects' friction
     ("cli/record_cmd.py", 10.0),  # frames per second
     ("evaluate/record.py", 10.0),  # frames per second
     ("evaluate/min_force.py", 10.0),  # the paper's minimum-force result (N)

@@ -205,20 +205,24 @@ def test_subset_keeps_the_order_and_names_the_source(test_objects):
 
 
 def test_the_rulebook_objects_are_new_and_as_their_tool_writes_them():
-    import sys
-    from pathlib import Path
+    from regrasp.sim.catalog.rulebook import RULEBOOK, rulebook_yaml
 
-    root = Path(__file__).resolve().parents[2]
-    sys.path.insert(0, str(root / "tools"))
-    try:
-        from rulebook_objects import OUT, rulebook_yaml
-    finally:
-        sys.path.remove(str(root / "tools"))
-    assert OUT.read_text() == rulebook_yaml()  # regenerated, not edited by hand
-    new = load_object_set(str(OUT))
+    assert RULEBOOK.read_text() == rulebook_yaml()  # regenerated, not edited by hand
+    new = load_object_set(str(RULEBOOK))
     built_in = {o.name for s in ("train", "easy", "hard") for o in load_object_set(s).objects}
     assert len(new.objects) == 11 and not {o.name for o in new.objects} & built_in
     boule = new.get("petanque_boule")
     assert boule.mass_kg == 0.725 and boule.size == (0.0375,)  # the FIPJP rule's middle
     aa = new.get("aa_cell")
     assert aa.shape == "compound"  # 50.5 mm long, 14.5 mm across: it lies
+
+
+def test_the_catalog_writes_the_built_in_sets_byte_for_byte(tmp_path):
+    from regrasp.sim.catalog.__main__ import main
+    from regrasp.sim.catalog.sets import ASSETS
+
+    assert main(["--assets", str(tmp_path / "sets"), "--rulebook", str(tmp_path / "rb.yaml")]) == 0
+    written = sorted(p.relative_to(tmp_path / "sets") for p in (tmp_path / "sets").rglob("*.*"))
+    assert {str(p) for p in written} >= {"train.yaml", "easy.yaml", "hard.yaml", "meshes/rock.obj"}
+    for rel in written:  # what make objects writes is what the package ships
+        assert (tmp_path / "sets" / rel).read_bytes() == (ASSETS / rel).read_bytes(), rel

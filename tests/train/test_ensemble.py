@@ -232,7 +232,7 @@ def test_ensemble_metrics_read_the_validation_split_they_are_given(
     ensemble_dir, small_dataset, tmp_path
 ):
     """The default is member 0's split; another folder's splits.json is read instead (a
-    combination of models trained apart, tools/combine_models.py)."""
+    combination of models trained apart, experiments/combine_models.py)."""
     from regrasp.train.ensemble import ensemble_metrics
 
     cfg = TRAIN_PRESETS["tiny"]

@@ -4,14 +4,14 @@ first-choice regret and within-state ranking AUC (means of easy and hard) and Ta
 the paper's recipe (mean of easy and hard), the cylinder baseline's Table 2 as a reference.
 
 A source is one of:
-- a ``tools/branch_budget.sh`` folder (``budget.json`` says its scale: SCALE x 2.3 minutes
+- a ``experiments/branch_budget.sh`` folder (``budget.json`` says its scale: SCALE x 2.3 minutes
   of collection): one point per model with a replay (k1, k4, k16, k16_rank, k16_onpolicy,
   whose minutes include the on-policy round's own collection);
-- a ``tools/onpolicy_rounds.sh`` folder (``timing.json``): one point per round's model (curve
+- a ``experiments/onpolicy_rounds.sh`` folder (``timing.json``): one point per round's model (curve
   ``onpolicy_rounds``), its minutes the collections up to that round, and the baseline on its
   placements (``cylinder_rounds``, dotted);
 - a ``.json`` file of points recorded from a run whose folder is gone, as
-  ``tools/budget_figure.py --json`` writes ``curves_of``'s result: ``{model: [{"minutes": ...,
+  ``experiments/budget_figure.py --json`` writes ``curves_of``'s result: ``{model: [{"minutes": ...,
   "table2": ..., "regret": ..., ...}]}``.
 """
 
@@ -25,7 +25,7 @@ from pathlib import Path
 from regrasp import fileio
 from regrasp.errors import ConfigError
 
-MINUTES_PER_SCALE = 2.3  # tools/branch_budget.sh: SCALE 1 sizes each collection to 2.3 min
+MINUTES_PER_SCALE = 2.3  # experiments/branch_budget.sh: SCALE 1 sizes each collection to 2.3 min
 SETS = ("easy", "hard")
 BUDGET_FILE = "budget.json"  # a branch_budget.sh folder: {"scale": S}
 TIMING_FILE = "timing.json"  # an onpolicy_rounds.sh folder: seconds per stage

@@ -5,7 +5,8 @@ constant (Hertz) and the compliance the GelSight feels in series with its gel.
 plastic (2 GPa, 0) and a stuffed animal (10 kPa, 1): E = E_rigid (E_soft / E_rigid)^softness.
 Moduli from GelSight-lab/TactileEstimateModulus (data/dataset_objects_and_compliance.csv):
 plastics 1.7-3.2e9 Pa, rubber toys 6.4e5-8.1e5, erasers 1.9e6-3.4e6, foam 3e5, dry sponge
-4.5e5, squishy toys 1.3e4, stuffed animal 1e4; ``softness_of`` converts (tools/ use it).
+4.5e5, squishy toys 1.3e4, stuffed animal 1e4; ``softness_of`` converts (``regrasp.sim.catalog``
+uses it).
 
 **Contact.** A sphere of the object's smallest half-extent R pressed with F (Hertz) sinks
 d = (3 F / (4 E* sqrt R))^(2/3) with stiffness k = 2 E* sqrt(R d), E* = E / (1 - nu^2). The

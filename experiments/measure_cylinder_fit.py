@@ -2,7 +2,7 @@
 
 For the evaluation's first placements of each object: the fitted centre's horizontal distance
 from the object's true centre (its bounding-box centre on the table) and the fitted height's
-error against the true top. ``.venv/bin/python tools/measure_cylinder_fit.py [--objects
+error against the true top. ``.venv/bin/python experiments/measure_cylinder_fit.py [--objects
 easy hard] [--starts 5]``; prints a markdown table (median and largest, mm; misses).
 """
 

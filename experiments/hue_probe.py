@@ -1,6 +1,6 @@
 """How much a model's predictions lean on the objects' colours.
 
-    python tools/hue_probe.py MODEL_DIR [MODEL_DIR ...] [--data DATA_DIR,DATA_DIR...]
+    python experiments/hue_probe.py MODEL_DIR [MODEL_DIR ...] [--data DATA_DIR,DATA_DIR...]
 
 For each `regrasp train --out` folder: a fixed draw of 3,000 examples of its validation
 split (the held-out training objects), scored with the front images as they are and turned

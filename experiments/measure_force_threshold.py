@@ -1,6 +1,6 @@
 """How much force an object needs where the learned policy starts: close in place, lift, hold.
 
-    python tools/measure_force_threshold.py --objects easy --object green_tea_cup --starts 20
+    python experiments/measure_force_threshold.py --objects easy --object green_tea_cup --starts 20
 
 For starts 0..N-1 of the evaluation (``evaluate.run.episode_rng``: the placement and the
 learned policy's first pose of `regrasp evaluate --seed 0`), the saved state with open

@@ -1,6 +1,6 @@
 """How well a model predicts the regrasps a policy chose, against random ones (winner's curse).
 
-    python tools/own_choice_calibration.py MODEL_DIR [MODEL_DIR ...]
+    python experiments/own_choice_calibration.py MODEL_DIR [MODEL_DIR ...]
 
 For each `regrasp train --out` folder: its validation split (the held-out training objects)
 of the data it was trained on, the `grasp` examples of the on-policy branched folders only

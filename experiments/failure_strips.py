@@ -1,6 +1,6 @@
 """Recorded failures of the cylinder baseline, as small film strips for docs/sim.md.
 
-    python tools/failure_strips.py            # writes docs/episodes/<object>.png
+    python experiments/failure_strips.py            # writes docs/episodes/<object>.png
 
 For each object below, the first of the evaluation's episodes (seeds 0-4, as `regrasp record
 --policy cylinder --seed S` runs them) in which the baseline drops the object is recorded

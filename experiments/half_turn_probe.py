@@ -1,6 +1,6 @@
 """How far a model's predictions move between two readings of one physical state.
 
-    python tools/half_turn_probe.py MODEL_DIR [STATES]
+    python experiments/half_turn_probe.py MODEL_DIR [STATES]
 
 On up to STATES (100) of the model's held-out grasp states with contact on both GelSights
 (`evaluate.analyses.held_out_states`), 400 random regrasps each (the paper's ranges) are

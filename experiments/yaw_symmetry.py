@@ -1,6 +1,6 @@
 """Does turning the gripper one way help? The data's answer and a model's.
 
-    python tools/yaw_symmetry.py DATA_DIR MODEL_DIR
+    python experiments/yaw_symmetry.py DATA_DIR MODEL_DIR
 
 DATA_DIR (a `regrasp collect` folder): the share of random regrasps that held, by their turn,
 in five bins over the paper's +-17 degrees (branch 0 of on-policy data, the policy's own

@@ -1,6 +1,6 @@
 """Trained models of one split as one ensemble folder, for any command that takes --checkpoint.
 
-    python tools/combine_models.py OUT MODEL_DIR MODEL_DIR [MODEL_DIR ...]
+    python experiments/combine_models.py OUT MODEL_DIR MODEL_DIR [MODEL_DIR ...]
 
 Each MODEL_DIR is a finished `regrasp train --out` folder; all must hold the same variant,
 preset, model config, data and world (`model.checkpoint.save_ensemble` checks) and the same

@@ -1,6 +1,6 @@
 """A trained model read through the gripper's half-turn symmetry, without training it again.
 
-    python tools/half_turn_copy.py MODEL_DIR OUT_DIR
+    python experiments/half_turn_copy.py MODEL_DIR OUT_DIR
 
 Copies a `regrasp train` folder (a single model) to OUT_DIR with `half_turn` set in its model
 config (`regrasp.model.symmetry`): the same weights, and every state the planner asks about

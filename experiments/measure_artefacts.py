@@ -1,7 +1,7 @@
 """How far objects move where nothing should move them: after placement, on the approach to the
 first grasp, and during a close at the centre of mass (the artefacts docs/sim.md lists).
 
-    .venv/bin/python tools/measure_artefacts.py [--objects easy hard] [--starts 5] [--json]
+    .venv/bin/python experiments/measure_artefacts.py [--objects easy hard] [--starts 5] [--json]
 
 Per object, over the evaluation's starts (``episode_rng(0, name, t)``): how far the object's
 centre of mass ended from where it was put down (settling: a tall ellipsoid tips and rolls),

@@ -1,7 +1,7 @@
 """Write docs/objects/rulebook.yaml: 11 objects no one tuned for, at sizes and masses a rule
 book or a datasheet fixes, for checking a model on objects outside every built-in set.
 
-    python tools/rulebook_objects.py
+    python -m regrasp.sim.catalog     # or: make objects (with the built-in sets)
 
 None of these objects is in `train`, `easy` or `hard`, and none was looked at while the
 world, the policies or their options were built: they were chosen after the fact, for having
@@ -19,7 +19,7 @@ rule's range where it gives one):
   LR03), 66, 23 and 11.5 g (Energizer E93, E91, E92 datasheets, typical weight); the 9 V
   block: 48.5 x 26.5 x 17.5 mm (IEC 6LR61), 45.6 g (Energizer 522), put down on its side.
 Friction and softness follow the training objects' rules by material
-(tools/household_objects.py): smooth plastic 0.37 (the balls of plastic or resin and the
+(``regrasp.sim.catalog.household``): smooth plastic 0.37 (the balls of plastic or resin and the
 cells' plastic wrap; the billiard ball takes the hard balls' 0.25, the boule steel's 0.23),
 rubber balls 1.1 with the rubber ball's Young's modulus (7e5 Pa); cells taller than three
 diameters lie, as anyone puts them down. Colours are drawn from each name, independently of
@@ -30,10 +30,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from household_objects import RUBBER_BALL_PA, household_object
-from make_object_sets import name_colour, set_text
+from regrasp.sim.catalog.household import RUBBER_BALL_PA, household_object
+from regrasp.sim.catalog.sets import name_colour, set_text
 
-OUT = Path(__file__).resolve().parents[1] / "docs/objects/rulebook.yaml"
+# in a source checkout: docs/objects/rulebook.yaml
+RULEBOOK = Path(__file__).resolve().parents[4] / "docs" / "objects" / "rulebook.yaml"
 
 # (name, kind, dimensions in mm, mass in g, material, measured friction, Young's modulus in Pa)
 ROWS = [
@@ -62,14 +63,9 @@ def rulebook_yaml() -> str:
     return set_text(
         rulebook_objects(),
         "11 objects at rule-book and datasheet sizes and masses, in no built-in set.",
-        "tools/rulebook_objects.py",
     )
 
 
-def main() -> None:
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(rulebook_yaml())
-
-
-if __name__ == "__main__":
-    main()
+def write_rulebook(path: Path = RULEBOOK) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(rulebook_yaml())

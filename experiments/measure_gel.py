@@ -1,6 +1,6 @@
 """Measure the simulated gel: press depth and contact area against force, per object.
 
-.venv/bin/python tools/measure_gel.py     # prints the Markdown table in docs/sim.md
+.venv/bin/python experiments/measure_gel.py     # prints the Markdown table in docs/sim.md
 """
 
 from __future__ import annotations

@@ -1,9 +1,11 @@
 """The learning curve of the equal-budget comparison (docs/evaluate.md), from its sources.
 
-    python tools/budget_figure.py runs/budget runs/budget30 [--out docs/figures/branch_budget.png]
+    python experiments/budget_figure.py runs/budget runs/budget30 \
+        [--out docs/figures/branch_budget.png]
 
-Each source is a `tools/branch_budget.sh` folder, a `tools/onpolicy_rounds.sh` folder or a
-.json file of points (as --json writes them); `regrasp.evaluate.learning_curve` reads them.
+Each source is an `experiments/branch_budget.sh` folder, an `experiments/onpolicy_rounds.sh`
+folder or a .json file of points (as --json writes them); `regrasp.evaluate.learning_curve`
+reads them.
 Prints the points as a Markdown table. `regrasp report FOLDER` puts the same figure and table
 into a budget or rounds folder's report.
 """

@@ -7,7 +7,7 @@
 # (2 cores): outcomes do not depend on it, wall-clock figures from here are not throughputs.
 # Resumable (a finished evaluation is kept). Run from the repository root:
 #   MODELS="runs/rounds/models/r3 runs/rounds/models/r3_fs" OUT=runs/heldout \
-#     bash tools/heldout_table.sh
+#     bash experiments/heldout_table.sh
 set -euo pipefail
 R=.venv/bin/regrasp
 OUT=${OUT:-runs/heldout}

@@ -7,8 +7,8 @@
 # its counterfactual replay and its Table 2 (the paper's recipe, GRASPS per object).
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
-#   SCALE=1 RUNS=runs/budget bash tools/branch_budget.sh
-#   SCALE=13 ARMS="k16 k1" RANK=1 GRASPS=5 RUNS=runs/budget30 bash tools/branch_budget.sh
+#   SCALE=1 RUNS=runs/budget bash experiments/branch_budget.sh
+#   SCALE=13 ARMS="k16 k1" RANK=1 GRASPS=5 RUNS=runs/budget30 bash experiments/branch_budget.sh
 # ONPOLICY=M (a model of the run, e.g. k16) adds an on-policy round of ONPOLICY_TRIALS (160 by
 # default: about 8 minutes at 16 branches) with --branches ONPOLICY_BRANCHES: 16 by default,
 # the states M's policy reaches, each branched 16 ways; 1, the paper's own round, a random first
@@ -21,7 +21,7 @@ ARMS=${ARMS:-"k1 k4 k16"}
 RANK=${RANK:-0}
 GRASPS=${GRASPS:-3}
 mkdir -p "$B"
-echo "{\"scale\": $S}" > "$B/budget.json"  # read by tools/budget_figure.py
+echo "{\"scale\": $S}" > "$B/budget.json"  # read by experiments/budget_figure.py
 # trials per protocol at SCALE 1: 0.396 s, 0.225 s and 0.179 s per labelled regrasp
 # (benchmarks/bench_branching.py) give the same collection time
 declare -A N=([k1]=600 [k4]=264 [k16]=83)

@@ -18,7 +18,7 @@
 # on-policy rounds are reached by such models too.
 # Resumable: every stage keeps what it finished. Run from the repository root after
 # `make .venv/.installed`:
-#   RUNS=runs/rounds bash tools/onpolicy_rounds.sh
+#   RUNS=runs/rounds bash experiments/onpolicy_rounds.sh
 # then evaluate the last model (runs/rounds/models/r$ROUNDS) with the paper's recipe.
 set -euo pipefail
 R=.venv/bin/regrasp

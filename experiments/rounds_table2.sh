@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measurement of tools/onpolicy_rounds.sh's models (docs/evaluate.md, "Repeated on-policy
+# The measurement of experiments/onpolicy_rounds.sh's models (docs/evaluate.md, "Repeated on-policy
 # rounds"): the last model (r$ROUNDS) with the paper's recipe on easy, hard and the rule-book
 # objects at GRASPS per object, a vision-only model trained on the same data, the cylinder
 # baseline on the same placements, the paired differences (`regrasp compare`), the last
@@ -8,7 +8,7 @@
 # $RUNS/models to measure in r$ROUNDS's place (e.g. r$ROUNDS trained longer). Two
 # evaluations run at a time (2 cores):
 # outcomes do not depend on it, wall-clock figures from here are not throughputs. Resumable.
-#   RUNS=runs/rounds bash tools/rounds_table2.sh
+#   RUNS=runs/rounds bash experiments/rounds_table2.sh
 set -euo pipefail
 R=.venv/bin/regrasp
 B=${RUNS:-runs/rounds}

@@ -1,6 +1,6 @@
 """Where a learned policy's episodes end: the lifts it chose and those the regrasp limit forced.
 
-    python tools/lift_breakdown.py EVAL_DIR [EVAL_DIR ...]
+    python experiments/lift_breakdown.py EVAL_DIR [EVAL_DIR ...]
 
 For each `regrasp evaluate --out` folder (its episodes.jsonl): the episodes lifted by choice
 (the calibrated prediction above the threshold) and by the limit, how many of each held, and

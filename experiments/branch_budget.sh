@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Counterfactual branches at an equal simulation budget (docs/evaluate.md): the paper's
+# Counterfactual branches at an equal simulation budget (docs/experiment_log.md): the paper's
 # random protocol against --branches 4 and 16, each collection sized to the same wall-clock
 # budget on 2 cores (SCALE=1: about 2.3 minutes each on the Intel Xeon of
 # benchmarks/bench_branching.py; SCALE=13: about 30), then one model each (and with RANK=W

@@ -1,4 +1,4 @@
-"""The learning curve of the equal-budget comparison (docs/evaluate.md), from its sources.
+"""The learning curve of the equal-budget comparison (docs/experiment_log.md), from its sources.
 
     python experiments/budget_figure.py runs/budget runs/budget30 \
         [--out docs/figures/branch_budget.png]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Options chosen on training objects with the planner's own success (docs/evaluate.md,
+# Options chosen on training objects with the planner's own success (docs/experiment_log.md,
 # "Choosing on training objects"): every model folder in MODELS (trained with --folds K
 # --fold F) with the paper's recipe on the training objects its validation fold held out, at
 # GRASPS per object, the cylinder baseline on the same placements, and `regrasp compare` of

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Repeated on-policy counterfactual rounds (docs/evaluate.md, "Repeated on-policy rounds"):
+# Repeated on-policy counterfactual rounds (docs/experiment_log.md, "Repeated on-policy rounds"):
 # STATES0 random first grasps branched 16 ways and a model trained on them; then ROUNDS times:
 # ROUND_STATES states that the latest model's own policy reaches (after 1-11 of its closes)
 # branched 16 ways, and a model trained from scratch on all the data so far (ITER

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measurement of experiments/onpolicy_rounds.sh's models (docs/evaluate.md, "Repeated on-policy
+# The measurement of experiments/onpolicy_rounds.sh's models (docs/experiment_log.md, "Repeated on-policy
 # rounds"): the last model (r$ROUNDS) with the paper's recipe on easy, hard and the rule-book
 # objects at GRASPS per object, a vision-only model trained on the same data, the cylinder
 # baseline on the same placements, the paired differences (`regrasp compare`), the last

@@ -1,4 +1,4 @@
-"""The learning curve of the equal-budget comparison (docs/evaluate.md, "30 minutes of
+"""The learning curve of the equal-budget comparison (docs/experiment_log.md, "30 minutes of
 collection"): per model, against the minutes of collection on 2 cores, the oracle's
 first-choice regret and within-state ranking AUC (means of easy and hard) and Table 2 with
 the paper's recipe (mean of easy and hard), the cylinder baseline's Table 2 as a reference.

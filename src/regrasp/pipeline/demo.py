@@ -47,7 +47,7 @@ class DemoScale:
 
 
 SCALES: dict[str, DemoScale] = {
-    # 7 min 16 s on 2 CPU cores (docs/evaluate.md, "The end-to-end demo": each stage).
+    # 7 min 16 s on 2 CPU cores (docs/experiment_log.md, "The end-to-end demo": each stage).
     "small": DemoScale(
         name="small",
         train_trials=600,
@@ -78,7 +78,7 @@ SCALES: dict[str, DemoScale] = {
         on_policy_trials=8468,
     ),
     # The paper's data sizes and schedule (9,000 iterations of batch 16) with the cpu preset:
-    # two CPU cores. About 2.6 h in all (docs/evaluate.md, "The end-to-end demo"); every
+    # two CPU cores. About 2.6 h in all (docs/experiment_log.md, "The end-to-end demo"); every
     # stage resumes where it stopped.
     "paper-cpu": DemoScale(
         name="paper-cpu",

@@ -1,6 +1,6 @@
 """`regrasp recipe`: the project's best model in one resumable command.
 
-The recipe (docs/evaluate.md, "Repeated on-policy rounds"): random first grasps on the
+The recipe (docs/experiment_log.md, "Repeated on-policy rounds"): random first grasps on the
 ``train`` objects, each state branched into ``branches`` counterfactual regrasps, and the
 paper's network trained on them; then ``rounds`` times, the states the latest model's own
 policy reaches (after 1-11 of its closes), branched the same way, and a model trained from
@@ -60,9 +60,9 @@ class RecipeScale:
 
 
 RECIPE_SCALES = {
-    # 600 + 3 x 160 states, 16 branches each: 67.9-78.5 min on an AVX2 EPYC (docs/evaluate.md)
+    # 600 + 3 x 160 states, 16 branches each: 67.9-78.5 min on an AVX2 EPYC (docs/experiment_log.md)
     "full": RecipeScale("full", 600, 160, 3, 1000, 3000),
-    # a fifth of the labelled regrasps, one round: 13.5 min on an AVX2 EPYC (docs/evaluate.md,
+    # a fifth of the labelled regrasps, one round: 13.5 min on an AVX2 EPYC (docs/experiment_log.md,
     # "A demo scale of the recipe")
     "demo": RecipeScale("demo", 160, 48, 1, 400, 1000),
 }

@@ -4,11 +4,14 @@ that keeps what is done."""
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 
 import pytest
 
+from regrasp.data.shards import read_collection
 from regrasp.pipeline.demo import EVALUATIONS, SCALES, DemoScale, run_demo
+from regrasp.pipeline.recipe import RecipeScale
 from regrasp.policy.config import RECIPES
 from regrasp.sim.config import with_world
 
@@ -148,3 +151,50 @@ def test_rerun_keeps_finished_stages_and_refuses_another_scale(demo_run):
         replace(cpu, name="paper", preset="paper", iterations=None, no_pose_iterations=None)
         == paper
     )
+
+
+# ``small`` builds on the recipe: its data and tactile+vision model, then the same stages
+TOY_RECIPE = replace(
+    TOY,
+    name="toy-recipe",
+    train_trials=0,
+    on_policy_trials=0,
+    no_pose_iterations=10,
+    folds=2,
+    recipe=RecipeScale(
+        "toy",
+        states0=6,
+        round_states=2,
+        rounds=1,
+        iterations=2,
+        final_iterations=3,
+        branches=2,
+        preset="tiny",
+        folds=2,
+        workers=1,  # in this process: no spawn to wait for
+    ),
+    evaluations=(("tactile_vision", "paper"), ("vision", "paper"), ("cylinder", "paper")),
+)
+
+
+def test_the_small_scale_is_the_recipe_and_its_report_says_whether_it_wins(tmp_path):
+    out = tmp_path / "run"
+    run_demo(out, TOY_RECIPE, progress=False, log=lambda line: None)
+    first, second = (read_collection(out / f"data_r{r}")["collect_config"] for r in (0, 1))
+    assert first["branches"] == 2 and second["on_policy"]["checkpoint"] == str(out / "models/r0")
+    model = json.loads((out / "models" / "tactile_vision" / "metrics.json").read_text())
+    assert model["iterations"] == 3  # the recipe's last model is the demo's
+    vision = json.loads((out / "models" / "vision" / "config.json").read_text())
+    assert vision["data"] == [str(out / "data_r0"), str(out / "data_r1")]
+    assert (
+        not (out / "data").exists()
+        and not (out / "table2" / "easy" / "tactile_vision_recommended").exists()
+    )
+    md = (out / "report.md").read_text()
+    head = md[: md.index("## Results")]
+    assert "## The learned policy against the cylinder baseline" in head
+    verdict = r"(\*\*wins\*\*|\*\*loses\*\*|is \*\*level\*\*|cannot be compared) on easy"
+    assert re.search(r"tactile\+vision model, against the cylinder baseline, " + verdict, head)
+    assert "| hard |" in head and "94.0% / 63.2% / 75.9%" in head  # beside the paper's
+    assert "the recipe at its `toy` scale" in md and "`data_r1`:" in md
+    assert SCALES["small"].recipe == "demo" and SCALES["small"].easy_objects is None

@@ -27,8 +27,14 @@ def test_report_from_a_run_folder(tmp_path):
     assert "Grasping the `easy` objects (Table 2)" in text and "Predicting grasp outcomes" in text
     assert text.index("| tactile_vision |") < text.index("| cylinder |")  # learned first
     assert "94.0%" in text and "75.9%" in text  # the paper's averages beside ours
+    head = text[: text.index("Grasping the `easy` objects")]
+    assert head.split("\n")[2] == "## The learned policy against the cylinder baseline"
+    assert (
+        "| easy | 50.0% | - | 100.0% | - (0 placements) | - / - | 94.0% / 63.2% / 75.9% |" in head
+    )
+    assert "cannot be compared on easy (0 paired placements)" in head  # no episodes
     html = page.read_text()
-    assert html.count("<table>") == 2 and "<th>Model</th>" in html and "<td>Chance</td>" in html
+    assert html.count("<table>") == 3 and "<th>Model</th>" in html and "<td>Chance</td>" in html
 
 
 def test_empty_or_missing_run_folder(tmp_path):
@@ -62,3 +68,17 @@ def test_on_policy_round_is_labelled_with_the_papers_hard_numbers(tmp_path):
     assert "Grasping the `hard` objects (Table 2, models of the first round)" in text
     assert "(Table 2, models retrained with the on-policy data)" in text
     assert text.count("73.6%") == 2  # the paper's hard-set figure beside both rounds
+
+
+def test_the_headline_says_win_lose_level_or_too_few():
+    from regrasp.pipeline.headline import _verdict
+
+    d = {"difference": 0.12, "low": 0.03, "high": 0.21, "placements": 220}
+    assert _verdict("hard", d) == "**wins** on hard by 12.0 points [+3.0, +21.0]"
+    d = {"difference": -0.395, "low": -0.481, "high": -0.31, "placements": 220}
+    assert _verdict("hard", d) == "**loses** on hard by 39.5 points [-48.1, -31.0]"
+    d = {"difference": -0.05, "low": -0.125, "high": 0.025, "placements": 220}
+    assert _verdict("easy", d).startswith("is **level** on easy (-5.0 points")
+    nan = float("nan")
+    d = {"difference": -1.0, "low": nan, "high": nan, "placements": 1}
+    assert _verdict("easy", d) == "cannot be compared on easy (1 paired placements)"

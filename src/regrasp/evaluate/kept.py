@@ -39,6 +39,9 @@ KEPT_NAMES = (
     "min_force.json",
 )
 MAX_KEPT_BYTES = 256 * 1024  # a figures file larger than this is not a figures file
+# In a source checkout: the repository's kept results (absent from an installed package)
+KEPT_ROOT = Path(__file__).resolve().parents[3] / "docs" / "results"
+FULL_RECIPE = "recipe_full"  # the kept measurement of `regrasp recipe --scale full`
 LEFT_BEHIND = ("parts", "data_r")  # oracle parts and collections: what made the figures
 BLOCK = re.compile(r"(<!-- results (?P<folder>\S+) -->\n)(?P<body>.*?)(<!-- /results -->)", re.S)
 # The recipe measurement's columns (pipeline.recipe.MEASURED): folder name, heading
@@ -122,6 +125,15 @@ def _rate(metrics: dict) -> str:
 
 def _difference(d: dict) -> str:
     return f"{100 * d['difference']:+.1f} [{100 * d['low']:+.1f}, {100 * d['high']:+.1f}]"
+
+
+def recorded_rates(folder: Path) -> dict[str, dict[str, float]]:
+    """A kept recipe measurement's set averages: ``{set: {policy column: rate}}``."""
+    rates: dict[str, dict[str, float]] = {}
+    for path in sorted((folder / "table2").glob("*/*/metrics.json")):
+        policy, set_name = path.parent.parent.name, path.parent.name
+        rates.setdefault(set_name, {})[policy] = _json(path)["overall"]["set_average"]
+    return rates
 
 
 def _paper(set_name: str) -> str:

@@ -30,8 +30,8 @@ FORMATS = (".gif", ".mp4")
 def frame(world: World, height_px: int = 200, tactile: str = "difference") -> np.ndarray:
     """One video frame (uint8 RGB, even width and height): camera | GelSight L | GelSight R,
     with the simulated time, the finger force and the heights written under them. The
-    GelSights are shown as their change from the pre-contact frame (x3, as the paper's
-    figures) or, with ``tactile="raw"``, as rendered."""
+    GelSights are shown as their change from the pre-contact frame (``montage.CHANGE_LABEL``)
+    or, with ``tactile="raw"``, as rendered."""
     tiles = side_by_side(state_tiles(world.observe(), tactile), height_px)
     canvas = Image.new("RGB", (tiles.width + tiles.width % 2, tiles.height + 20), (255,) * 3)
     canvas.paste(tiles, (0, 0))

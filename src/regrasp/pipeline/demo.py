@@ -1,7 +1,9 @@
 """`regrasp demo`: the whole pipeline in one command, into one run folder with a report.
 
-Stages: collect self-supervised trials on the ``train`` objects -> train (and Platt-calibrate)
-the tactile+vision, vision-only and no-pose models, validated on held-out objects -> evaluate
+Stages: the data and the tactile+vision model (``small``: the recipe at its demo scale,
+``regrasp.pipeline.recipe``: random states branched 16 ways, an on-policy round, the paper's
+network; the paper scales: the paper's protocol, one random regrasp a trial) -> the
+vision-only and no-pose models on the same data, validated on held-out objects -> evaluate
 tactile+vision vs vision vs the cylinder baseline on ``easy`` and ``hard`` objects (Table 2)
 -> [paper scale: an on-policy round, retraining, ``hard`` again] -> the minimum-force
 experiment -> the analyses figures -> one recorded episode -> ``report.md``/``report.html``.
@@ -20,6 +22,7 @@ from pathlib import Path
 from regrasp import fileio
 from regrasp.errors import ConfigError
 from regrasp.pipeline.layout import DONE_FILE, ROUND2_SET, RunLayout
+from regrasp.pipeline.recipe import Recipe, RecipeScale, recipe_scale
 from regrasp.pipeline.stages import Stages
 from regrasp.sim.config import SimConfig
 
@@ -29,7 +32,7 @@ class DemoScale:
     """How big each stage is. ``None`` object lists mean the whole set."""
 
     name: str
-    train_trials: int  # self-supervised trials on the train objects (paper: 6,450)
+    train_trials: int  # self-supervised trials on the train objects (paper: 6,450; 0: recipe)
     preset: str  # model preset
     iterations: int | None  # training iterations (None: the preset's)
     no_pose_iterations: int | None  # the no_pose model serves one analysis figure only
@@ -41,25 +44,32 @@ class DemoScale:
     on_policy_trials: int  # second round, then retrain and evaluate hard again (0: skip)
     workers: int = 0  # collection processes (0: all cores)
     seed: int = 0
+    # the recipe's scale that builds the data and the tactile+vision model instead of
+    # ``train_trials`` random trials (``pipeline.recipe.RECIPE_SCALES``)
+    recipe: str | RecipeScale | None = None
+    evaluations: tuple[tuple[str, str], ...] = ()  # (model or cylinder, recipe); () all
 
     def collect_workers(self) -> int:
         return self.workers or max(1, os.cpu_count() or 1)
 
 
 SCALES: dict[str, DemoScale] = {
-    # 7 min 16 s on 2 CPU cores (docs/experiment_log.md, "The end-to-end demo": each stage).
+    # The recipe at its demo scale, every easy and hard object at 3 grasps, the paper's
+    # planner against vision and the cylinder (docs/evaluate.md, "The demo": each stage).
     "small": DemoScale(
         name="small",
-        train_trials=600,
+        train_trials=0,
         preset="cpu",
-        iterations=1000,
-        no_pose_iterations=600,
+        iterations=1000,  # the vision model's, as the recipe's final model's
+        no_pose_iterations=400,
         folds=5,
-        easy_objects=("green_tea_cup", "snack_box", "sponge", "tennis_tin"),
-        hard_objects=("hammer", "marker", "plush_toy", "top_heavy_can"),
-        eval_trials=5,
+        easy_objects=None,
+        hard_objects=None,
+        eval_trials=3,
         min_force_trials=20,
         on_policy_trials=0,
+        recipe="demo",
+        evaluations=(("tactile_vision", "paper"), ("vision", "paper"), ("cylinder", "paper")),
     ),
     # The paper's sizes: 6,450 trials, the ResNet-50 network for 9,000 iterations (a GPU),
     # all 11 + 11 test objects, 100 minimum-force grasps, ~8,500 on-policy trials (25,404
@@ -133,6 +143,22 @@ class _Demo:
         self.s, self.progress, self.sim = scale, progress, sim
         self.stages = Stages(out, scale, log, sim)
         self.collect_cfg = CollectConfig(objects="train", seed=scale.seed, sim=sim)
+
+    def build(self) -> list[Path]:
+        """The data and, with a recipe, the tactile+vision model; returns the data folders."""
+        if self.s.recipe is None:
+            self.collect(self.run.data, self.collect_cfg, self.s.train_trials)
+            return [self.run.data]
+        recipe = Recipe(
+            self.run.root,
+            recipe_scale(self.s.recipe),
+            self.sim,
+            self.progress,
+            self.stages.log,
+            stages=self.stages,
+            final_model=POLICY,
+        )
+        return recipe.build()
 
     def collect(self, folder: Path, cfg, trials: int, policy_factory=None) -> None:
         from regrasp.collect.workers import collect
@@ -248,7 +274,7 @@ class _Demo:
         )
         for variant in LEARNED:
             self.train([self.run.data, self.run.on_policy_data], variant, round2=True)
-        for policy, recipe_name in EVALUATIONS:  # the cylinder again: same seeds, same result
+        for policy, recipe_name in self.s.evaluations or EVALUATIONS:  # the cylinder again
             self.evaluate("hard", policy, recipe_name, round2=True)
 
     def min_force(self) -> None:
@@ -330,16 +356,17 @@ def run_demo(
         scale = SCALES[scale]
     demo = _Demo(Path(out), scale, progress, log, sim or SimConfig())
     run = demo.run
-    demo.collect(run.data, demo.collect_cfg, scale.train_trials)
+    datasets = demo.build()
     demo.stages.run(
         "example images",
         run.dataset_grid,
-        lambda: render_grid(run.data, run.dataset_grid, 8, scale.seed),
+        lambda: render_grid(datasets[0], run.dataset_grid, 8, scale.seed),
     )
     for variant in VARIANTS:
-        demo.train([run.data], variant)
+        if not (scale.recipe and variant == POLICY):  # the recipe trained it
+            demo.train(datasets, variant)
     for set_name in ("easy", "hard"):
-        for policy, recipe_name in EVALUATIONS:
+        for policy, recipe_name in scale.evaluations or EVALUATIONS:
             demo.evaluate(set_name, policy, recipe_name)
     if scale.on_policy_trials:
         demo.on_policy_round()

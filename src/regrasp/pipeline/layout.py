@@ -1,6 +1,7 @@
 """A run folder's layout: every path the demo writes and the report reads, named once.
 
 data/                      self-supervised trials (COMPLETE when the stage finished)
+data_r0/ .. data_rR/       or, built by the recipe, its collections (pipeline.recipe)
 dataset_grid.png           example images
 models/VARIANT/            first-round models (checkpoint.pt, metrics.json, ...)
 table2/SET/POLICY/         Table 2 of one policy on one object set (metrics.json, ...)
@@ -28,6 +29,12 @@ class RunLayout:
     @property
     def data(self) -> Path:
         return self.root / "data"
+
+    def datasets(self) -> list[Path]:
+        """The first round's data: ``data/``, or the recipe's ``data_r0 .. data_rR``."""
+        if self.data.is_dir():
+            return [self.data]
+        return sorted(self.root.glob("data_r[0-9]*"), key=lambda p: int(p.name[6:]))
 
     @property
     def on_policy_data(self) -> Path:

@@ -68,26 +68,53 @@ RECIPE_SCALES = {
 }
 
 
-def recipe_scale(scale: str | RecipeScale) -> RecipeScale:
+def recipe_scale(scale: str | RecipeScale | dict) -> RecipeScale:
+    """A scale by name, as it is, or as a run's JSON record holds it."""
     if isinstance(scale, RecipeScale):
         return scale
+    if isinstance(scale, dict):
+        return RecipeScale(**scale)
     if scale not in RECIPE_SCALES:
         raise ConfigError("scale", f"must be one of {', '.join(RECIPE_SCALES)}, got {scale!r}")
     return RECIPE_SCALES[scale]
 
 
-class _Recipe:
+class Recipe:
     """The recipe's stages over one run folder."""
 
-    def __init__(self, out: Path, scale: RecipeScale, sim: SimConfig, progress: bool, log):
+    def __init__(
+        self,
+        out: Path,
+        scale: RecipeScale,
+        sim: SimConfig,
+        progress: bool,
+        log,
+        stages: Stages | None = None,
+        final_model: str | None = None,
+    ):
+        """``stages``: another run's stages to record into (the demo's; default: the
+        recipe's own, ``recipe.json``); ``final_model``: the last model's folder name under
+        ``models/`` (default ``rR``)."""
         self.out, self.s, self.sim, self.progress = out, scale, sim, progress
-        self.stages = Stages(out, scale, log, sim, meta_path=out / META_FILE, label="recipe")
+        self.final_model = final_model
+        self.stages = stages or Stages(
+            out, scale, log, sim, meta_path=out / META_FILE, label="recipe"
+        )
 
     def data(self, r: int) -> Path:
         return self.out / f"data_r{r}"
 
     def model(self, r: int) -> Path:
+        if r == self.s.rounds and self.final_model:
+            return self.out / "models" / self.final_model
         return self.out / "models" / f"r{r}"
+
+    def build(self) -> list[Path]:
+        """Every collection and training, in order; returns the data folders."""
+        for r in range(self.s.rounds + 1):
+            self.collect(r)
+            self.train(r)
+        return [self.data(r) for r in range(self.s.rounds + 1)]
 
     def collect(self, r: int) -> None:
         from regrasp.collect.protocol import CollectConfig, OnPolicyConfig
@@ -208,7 +235,7 @@ class _Table2:
     model's counterfactual replay (one start per object of every set, ``oracle_actions``
     regrasps)."""
 
-    def __init__(self, recipe: _Recipe, grasps: int, sets: tuple[str, ...]):
+    def __init__(self, recipe: Recipe, grasps: int, sets: tuple[str, ...]):
         self.r, self.grasps, self.sets = recipe, check_count("grasps", grasps, 1, 10_000), sets
         self.model = recipe.model(recipe.s.rounds)
 
@@ -342,11 +369,9 @@ def run_recipe(
     world); with ``grasps``, measure it too (``table2.md``: Table 2 on ``sets``, default
     ``TABLE2_SETS``, at ``grasps`` per object). Returns the recipe's model folder."""
     scale = recipe_scale(scale)
-    recipe = _Recipe(Path(out), scale, sim or SimConfig(), progress, log)
+    recipe = Recipe(Path(out), scale, sim or SimConfig(), progress, log)
     table2 = None if grasps is None else _Table2(recipe, grasps, sets or table2_sets())
-    for r in range(scale.rounds + 1):
-        recipe.collect(r)
-        recipe.train(r)
+    recipe.build()
     fileio.write_text(Path(out) / SUMMARY_FILE, recipe.summary())
     if table2 is not None:
         table2.train_vision()

@@ -16,8 +16,10 @@ from pathlib import Path
 
 from regrasp import fileio
 from regrasp.evaluate.table2 import markdown as table2_markdown
+from regrasp.pipeline.headline import headline_section
 from regrasp.pipeline.html import markdown_to_html
 from regrasp.pipeline.layout import ROUND2_SET, RunLayout
+from regrasp.sim.montage import CHANGE_LABEL, DISPLAY_GAIN
 
 POLICY_ORDER = (
     "tactile_vision",
@@ -100,16 +102,27 @@ def _demo_section(run: Path) -> list[str]:
     iterations = scale["iterations"] or "the preset's"
     if scale.get("no_pose_iterations") not in (None, scale["iterations"]):
         iterations = f"{iterations} (no_pose: {scale['no_pose_iterations']})"
+    if scale.get("recipe"):
+        from regrasp.pipeline.recipe import recipe_scale
+
+        r = recipe_scale(scale["recipe"])
+        data = (
+            f"the recipe at its `{r.name}` scale: {r.states0} random states of the `train` "
+            f"objects and {r.rounds} x {r.round_states} that the latest model's policy "
+            f"reaches, each branched {r.branches} ways; tactile+vision trained "
+            f"{r.iterations} / {r.final_iterations} iterations, vision and no_pose "
+        )
+    else:
+        data = f"{scale['train_trials']} self-supervised trials on the `train` objects; "
     sizes = (
-        f"{scale['train_trials']} self-supervised trials on the `train` objects; "
-        f"`{scale['preset']}` model preset, "
+        data + f"`{scale['preset']}` model preset, "
         f"{iterations} iterations, validated on held-out "
         f"objects (fold 0 of {scale['folds']}); {scale['eval_trials']} grasps per object "
         f"and policy; {scale['min_force_trials']} minimum-force grasps per objective; "
         + (
             f"{scale['on_policy_trials']} on-policy trials, then retraining."
             if scale["on_policy_trials"]
-            else "no on-policy round."
+            else "no paper-style on-policy round."
         )
     )
     return [f"Demo at scale **{scale['name']}**: {sizes}", "", *rows, ""]
@@ -253,19 +266,25 @@ def build_markdown(run: Path) -> str:
     run = Path(run)
     layout = RunLayout(run)
     parts = [f"# regrasp report: `{run}`", ""]
+    parts += headline_section(run)
     parts += _results_section(run)
     parts += _demo_section(run)
     parts += _comparison(run)
-    data = layout.data
-    if data.is_dir():
+    datasets = layout.datasets()
+    if datasets:
         from regrasp.data.summary import format_summary, summarize
 
-        summary = format_summary(summarize(data)).splitlines()[:3]  # not the per-object list
-        parts += ["## Dataset", "", "```", *summary, "```", ""]
+        parts += ["## Dataset", ""]
+        for data in datasets:
+            summary = format_summary(summarize(data)).splitlines()[:3]  # not the per object
+            parts += [f"`{data.name}`:", "", "```", *summary, "```", ""]
         if layout.dataset_grid.is_file():
             parts += [
-                f"![examples: front camera, both GelSight differences]"
+                f"![examples: front camera, both GelSights ({CHANGE_LABEL})]"
                 f"({layout.dataset_grid.relative_to(run)})",
+                "",
+                f"Each example: the front camera, then each GelSight's {CHANGE_LABEL} "
+                f"(white: {255 / DISPLAY_GAIN:.0f} grey levels of change or more).",
                 "",
             ]
     parts += _models_section(run)
@@ -285,7 +304,7 @@ def build_markdown(run: Path) -> str:
             "## A recorded episode",
             "",
             "![tactile_vision policy grasping green_tea_cup: front camera and both "
-            f"GelSights (change from contact-free, x3)]"
+            f"GelSights ({CHANGE_LABEL})]"
             f"({layout.episode_video.relative_to(run)})",
             "",
         ]

@@ -8,24 +8,33 @@ from PIL import Image, ImageDraw
 from regrasp import fields as F
 
 
-def tactile_change(image: np.ndarray, background: np.ndarray, gain: float = 3.0) -> np.ndarray:
+# A contact changes the simulated GelSight image by a few to a few tens of grey levels (the
+# demo's data: 99th percentile of a hold's |change| 8-25 levels), so the paper's x3 leaves
+# it nearly black; x8 puts 32 levels of change at white. Every picture says its gain.
+DISPLAY_GAIN = 8.0
+CHANGE_LABEL = f"|change from contact-free| x{DISPLAY_GAIN:g}"
+
+
+def tactile_change(
+    image: np.ndarray, background: np.ndarray, gain: float = DISPLAY_GAIN
+) -> np.ndarray:
     """A GelSight image's change from its pre-contact frame for display: |difference| x
-    ``gain`` (uint8)."""
+    ``gain`` (uint8, clipped at white)."""
     diff = np.abs(F.tactile_difference(image, background)).astype(np.float32)
     return np.clip(diff * gain, 0, 255).astype(np.uint8)
 
 
 def state_tiles(state: dict, tactile: str = "difference") -> list[tuple[np.ndarray, str]]:
     """(image, label) of the front camera and both GelSights of an observation or a dataset
-    item (numpy arrays), the GelSights as their change x3 or, with ``tactile="raw"``, as
-    rendered."""
+    item (numpy arrays), the GelSights as their change (``CHANGE_LABEL``) or, with
+    ``tactile="raw"``, as rendered."""
     tiles = [(np.asarray(state[F.RGB]), "front camera")]
     for side in F.SIDES:
         image, background = (np.asarray(v) for v in F.state_images(state, side))
         if tactile == "raw":
             tiles.append((image, f"GelSight {side}"))
         else:
-            tiles.append((tactile_change(image, background), f"GelSight {side}, change x3"))
+            tiles.append((tactile_change(image, background), f"GelSight {side}, x{DISPLAY_GAIN:g}"))
     return tiles
 
 

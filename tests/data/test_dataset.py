@@ -98,3 +98,28 @@ def test_several_folders_read_as_one(small_dataset, tmp_path):
         GraspDataset([small_dataset, small_dataset])
     with pytest.raises(DatasetError, match="no such dataset folder"):
         GraspDataset([small_dataset, tmp_path / "none"])
+
+
+def test_the_example_grid_shows_a_branchs_state_images(branched_dataset, tmp_path):
+    """A branch stores no images of its own; the grid shows its state's, never black."""
+    import h5py
+    from PIL import Image
+
+    from regrasp import fields as F
+    from regrasp.data.shards import list_shards
+    from regrasp.data.summary import _tile, render_grid
+
+    shard = list_shards(branched_dataset)[0]
+    with h5py.File(shard, "r") as f:
+        rows = f[F.STATE_ROW][:]
+        r = next(i for i, s in enumerate(rows) if s != i)  # a branch
+        assert not f[F.RGB][r].any()  # nothing of its own
+        ex = {k: f[k][rows[r]] for k in F.IMAGE_FIELDS}
+        ex |= {k: f[k][r] for k in (F.ACTION, F.LABEL_SIM, F.KIND, F.OBJECT_NAME)}
+        ex |= {k: f[k][r] for k in (F.FORCE_BEFORE, F.FORCE_AFTER)}
+    front = np.asarray(_tile(ex))[2:122, 2:122]
+    assert front.mean() > 20  # the state's front image
+    png = render_grid(branched_dataset, tmp_path / "grid.png", 6, 0)
+    grid = np.asarray(Image.open(png).convert("RGB"))
+    fronts = [grid[y + 2 : y + 122, x + 2 : x + 122] for y in (0, 166) for x in (0, 452, 904)]
+    assert all(f.mean() > 20 for f in fronts if f.size)  # no example without its images

@@ -25,4 +25,4 @@ def test_the_tiles_say_their_gain():
         **{f"tactile_{s}_background": np.zeros((4, 4, 3), np.uint8) for s in ("left", "right")},
     }
     labels = [label for _, label in state_tiles(state)]
-    assert labels[1:] == [f"GelSight {s}, x{DISPLAY_GAIN:g}" for s in ("left", "right")]
+    assert labels[1:] == [f"GelSight {s}, change x{DISPLAY_GAIN:g}" for s in ("left", "right")]

@@ -16,7 +16,8 @@ def add_parser(sub) -> None:
         "--scale",
         default="small",
         choices=list(SCALES),
-        help="small: ~15 min on 2 CPU cores; paper: the paper's sizes (a GPU)",
+        help="small: the recipe at its demo scale, about 15-17 min on 2 CPU cores; paper: the "
+        "paper's protocol and sizes (a GPU); paper-cpu: the same with the cpu network",
     )
     add_world(p)
     p.add_argument("--no-progress", action="store_true")

@@ -177,10 +177,12 @@ def render_grid(root: str | Path, out: str | Path, n: int = 12, seed: int = 0) -
     tiles = []
     for shard, r in _pick(root, n, seed):
         with open_shard(shard) as f:
-            ex = {
+            # a branch stores no images of its own: they are its state's row's
+            images_at = int(f[F.STATE_ROW][r]) if F.STATE_ROW in f else r
+            ex = {k: f[k][images_at] for k in F.IMAGE_FIELDS}
+            ex |= {
                 k: f[k][r]
                 for k in (
-                    *F.IMAGE_FIELDS,
                     F.ACTION,
                     F.LABEL_SIM,
                     F.KIND,

@@ -110,7 +110,7 @@ def _demo_section(run: Path) -> list[str]:
             f"the recipe at its `{r.name}` scale: {r.states0} random states of the `train` "
             f"objects and {r.rounds} x {r.round_states} that the latest model's policy "
             f"reaches, each branched {r.branches} ways; tactile+vision trained "
-            f"{r.iterations} / {r.final_iterations} iterations, vision and no_pose "
+            f"{r.iterations} / {r.final_iterations} iterations; vision and no_pose: "
         )
     else:
         data = f"{scale['train_trials']} self-supervised trials on the `train` objects; "

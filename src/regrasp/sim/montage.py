@@ -7,7 +7,6 @@ from PIL import Image, ImageDraw
 
 from regrasp import fields as F
 
-
 # A contact changes the simulated GelSight image by a few to a few tens of grey levels (the
 # demo's data: 99th percentile of a hold's |change| 8-25 levels), so the paper's x3 leaves
 # it nearly black; x8 puts 32 levels of change at white. Every picture says its gain.
@@ -34,7 +33,9 @@ def state_tiles(state: dict, tactile: str = "difference") -> list[tuple[np.ndarr
         if tactile == "raw":
             tiles.append((image, f"GelSight {side}"))
         else:
-            tiles.append((tactile_change(image, background), f"GelSight {side}, x{DISPLAY_GAIN:g}"))
+            tiles.append(
+                (tactile_change(image, background), f"GelSight {side}, change x{DISPLAY_GAIN:g}")
+            )
     return tiles
 
 

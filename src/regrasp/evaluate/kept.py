@@ -223,8 +223,8 @@ def recipe_block(folder: Path) -> list[str]:
         "",
         *recipe_table1(folder),
         "",
-        f"The recipe at scale `{scale}` in the {world} world; its build took "
-        f"{build_s / 60:.1f} min (collection and training). The paper's planner lifted "
+        f"The recipe at scale `{scale}` in the {world} world; its collection and training "
+        f"stages recorded {build_s / 60:.1f} min of wall time. The paper's planner lifted "
         f"{chosen[1]} grasps it chose ({chosen[0]} held) and {forced[1]} the regrasp limit "
         f"forced ({forced[0]} held). Counterfactual replay of its model, one start an "
         f"object: {replay or 'not run'}.",

@@ -60,10 +60,11 @@ class RecipeScale:
 
 
 RECIPE_SCALES = {
-    # 600 + 3 x 160 states, 16 branches each: 67.9-78.5 min on an AVX2 EPYC (docs/experiment_log.md)
+    # 600 + 3 x 160 states, 16 branches each: 67.9-78.5 min on an AVX2 EPYC
+    # (docs/experiment_log.md, "Repeated on-policy rounds")
     "full": RecipeScale("full", 600, 160, 3, 1000, 3000),
-    # a fifth of the labelled regrasps, one round: 13.5 min on an AVX2 EPYC (docs/experiment_log.md,
-    # "A demo scale of the recipe")
+    # a fifth of the labelled regrasps, one round: 13.5 min on an AVX2 EPYC
+    # (docs/experiment_log.md, "A demo scale of the recipe")
     "demo": RecipeScale("demo", 160, 48, 1, 400, 1000),
 }
 

@@ -164,6 +164,16 @@ def recipe_table2(folder: Path) -> list[str]:
         lines.append(
             f"| {_label(s)} | " + " | ".join(cells) + f" | {_difference(d)} | {_paper(s)} |"
         )
+    others = [
+        f"{_label(s)} {_difference(_json(path))}"
+        for s in sets
+        if (path := folder / "table2" / f"recommended_minus_cylinder_{s}.json").is_file()
+    ]
+    if others:
+        lines += [
+            "",
+            "The recommended recipe minus the cylinder, paired: " + "; ".join(others) + ".",
+        ]
     n_objects = _json(folder / "table2" / "cylinder" / sets[0] / "metrics.json")["per_object"]
     head = (
         f"Grasp success, the set average of {len(n_objects)} objects at {grasps} grasps "

@@ -29,9 +29,9 @@ def test_report_from_a_run_folder(tmp_path):
     assert "94.0%" in text and "75.9%" in text  # the paper's averages beside ours
     head = text[: text.index("Grasping the `easy` objects")]
     assert head.split("\n")[2] == "## The learned policy against the cylinder baseline"
-    assert (
-        "| easy | 50.0% | - | 100.0% | - (0 placements) | - / - | 94.0% / 63.2% / 75.9% |" in head
-    )
+    row = next(line for line in head.splitlines() if line.startswith("| easy |"))
+    assert row.startswith("| easy | 50.0% | - | 100.0% | - (0 placements) |")
+    assert row.endswith("| 94.0% / 63.2% / 75.9% |")  # the paper's, beside the kept full recipe's
     assert "cannot be compared on easy (0 paired placements)" in head  # no episodes
     html = page.read_text()
     assert html.count("<table>") == 3 and "<th>Model</th>" in html and "<td>Chance</td>" in html

@@ -8,10 +8,10 @@ import re
 from dataclasses import replace
 
 import pytest
+from tests.pipeline.test_recipe import TOY as RECIPE_TOY
 
 from regrasp.data.shards import read_collection
 from regrasp.pipeline.demo import EVALUATIONS, SCALES, DemoScale, run_demo
-from regrasp.pipeline.recipe import RecipeScale
 from regrasp.policy.config import RECIPES
 from regrasp.sim.config import with_world
 
@@ -161,18 +161,7 @@ TOY_RECIPE = replace(
     on_policy_trials=0,
     no_pose_iterations=10,
     folds=2,
-    recipe=RecipeScale(
-        "toy",
-        states0=6,
-        round_states=2,
-        rounds=1,
-        iterations=2,
-        final_iterations=3,
-        branches=2,
-        preset="tiny",
-        folds=2,
-        workers=1,  # in this process: no spawn to wait for
-    ),
+    recipe=replace(RECIPE_TOY, objects="train"),  # the recipe's toy, on the demo's objects
     evaluations=(("tactile_vision", "paper"), ("vision", "paper"), ("cylinder", "paper")),
 )
 

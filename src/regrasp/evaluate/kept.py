@@ -91,11 +91,8 @@ def _json(path: Path) -> Any:
 def _made_by(folder: Path) -> str:
     """What made the figures: the provenance of the configs under ``folder`` (one command in
     full; several by their commits, dates and CPUs)."""
-    found = [
-        _json(path)["provenance"]
-        for path in sorted(folder.rglob("config.json"))
-        if _json(path).get("provenance")
-    ]
+    configs = (_json(path) for path in sorted(folder.rglob("config.json")))
+    found = [c["provenance"] for c in configs if c.get("provenance")]
     if not found:
         raise RegraspError(f"{folder}: no config.json says what made these results")
     commands = list(dict.fromkeys(p["command"] for p in found))

@@ -1,5 +1,5 @@
 """`regrasp collect --branches K`: K labelled regrasps per first grasp, the state's images
-stored once (schema 4), read back as K full examples, never split apart; K = 1 writes the
+stored once with each state's privileged fields (schema 5), read back as K full examples, never split apart; K = 1 writes the
 paper's protocol as schema 3."""
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def test_each_state_carries_k_labelled_regrasps(branched, capsys):
 def test_the_state_images_are_stored_once(branched):
     (shard,) = list_shards(branched / "k3")
     with h5py.File(shard) as f:
-        assert int(f.attrs["schema_version"]) == 4
+        assert int(f.attrs["schema_version"]) == 5
         rows = f[F.STATE_ROW][:]
         kinds = f[F.KIND][:].astype(str)
         shared = rows != np.arange(len(rows))
@@ -61,10 +61,31 @@ def test_the_state_images_are_stored_once(branched):
     assert shard.stat().st_size < 2.5 * k1  # 3x the regrasps, well under 3x the bytes
 
 
+def test_each_state_keeps_its_privileged_fields(branched):
+    """The branches of a state share its true object and gripper poses; each hold state is
+    its own, where the regrasp moved the gripper; the believed object pose is off the true
+    one by the calibration error alone (millimetres)."""
+    (shard,) = list_shards(branched / "k3")
+    with h5py.File(shard) as f:
+        kinds, trials = f[F.KIND][:].astype(str), f[F.TRIAL_ID][:]
+        obj, believed = f[F.OBJECT_POSE][:], f[F.OBJECT_POSE_BELIEVED][:]
+        true, read, action = f[F.GRIPPER_POSE_TRUE][:], f[F.POSE][:], f[F.ACTION][:]
+    for t in set(trials.tolist()):
+        for kind in ("grasp", "release"):
+            rows = np.nonzero((trials == t) & (kinds == kind))[0]
+            assert len(rows) == 3 and (obj[rows] == obj[rows[0]]).all()
+        grasp = np.nonzero((trials == t) & (kinds == "grasp"))[0]
+        hold = np.nonzero((trials == t) & (kinds == "hold"))[0]
+        moved = true[hold, :2] - true[grasp, :2]  # the regrasp's motion, landed within 2 cm
+        assert np.abs(moved - action[grasp, :2]).max() < 0.02
+    assert np.abs(true[:, :3] - read[:, :3]).max() < 0.01  # the arm's error: millimetres
+    assert 0 < np.abs(believed[:, :3] - obj[:, :3]).max() < 0.02  # the realistic world's
+
+
 def test_one_branch_is_the_papers_schema_3(branched):
     with h5py.File(list_shards(branched / "k1")[0]) as f:
         assert int(f.attrs["schema_version"]) == 3
-        assert F.BRANCH not in f and F.STATE_ROW not in f
+        assert F.BRANCH not in f and F.STATE_ROW not in f and F.OBJECT_POSE not in f
     meta = json.loads((branched / "k1" / "collection.json").read_text())
     assert meta["schema_version"] == 3 and "branches" not in meta["collect_config"]
 
@@ -181,4 +202,4 @@ def test_a_checkpoint_records_its_datas_schema(branched, tiny_model):
 
     assert load_checkpoint(tiny_model)["schema_version"] == 3
     k1, k3 = branched / "k1", branched / "k3"
-    assert [data_schema_version(r) for r in ([k1], [k3], [k1, k3])] == [3, 4, 4]
+    assert [data_schema_version(r) for r in ([k1], [k3], [k1, k3])] == [3, 5, 5]

@@ -27,9 +27,10 @@ from regrasp.data.shards import (
 )
 
 
-def branched_examples(trials: int = 2, k: int = 2) -> list[dict]:
+def branched_examples(trials: int = 2, k: int = 2, privileged: bool = True) -> list[dict]:
     """A branched collection's rows: per trial and branch, grasp / hold / release; the grasp
-    and release states shared by a trial's branches (stored once)."""
+    and release states shared by a trial's branches (stored once); with ``privileged`` each
+    state's privileged fields (schema 5), else none (schema 4)."""
     rng = np.random.default_rng(0)
     out = []
     for t in range(trials):
@@ -53,6 +54,12 @@ def branched_examples(trials: int = 2, k: int = 2) -> list[dict]:
                     object_name="cup",
                     branch=b,
                 )
+                if privileged:
+                    e.update(
+                        object_pose=np.array([0, 0, 0.05, 1, 0, 0, 0], np.float32),
+                        object_pose_believed=np.array([0.001, 0, 0.05, 1, 0, 0, 0], np.float32),
+                        gripper_pose_true=np.array([0, 0, 0.06, 0.3], np.float32),
+                    )
                 if kind != "hold":
                     e[F.STATE_KEY] = (t, kind)
                 out.append(e)
@@ -73,15 +80,38 @@ def _replace(path, name, values):
 
 
 def test_a_written_shard_keeps_every_rule(shard):
-    open_shard(shard).close()
+    with open_shard(shard) as f:
+        assert f.attrs["schema_version"] == 5 and f[F.OBJECT_POSE].shape == (12, 7)
     assert verify_shard(shard) is None
+
+
+def test_a_branched_shard_without_privileged_fields_is_schema_4_and_still_reads(tmp_path):
+    path = tmp_path / "shard-0000000-0002.h5"
+    write_shard(path, branched_examples(privileged=False), {"collect_config": {"branches": 2}})
+    with open_shard(path) as f:
+        assert f.attrs["schema_version"] == 4 and F.OBJECT_POSE not in f
+    assert verify_shard(path) is None
+    _drop(path, F.STATE_ROW)  # and is still held to schema 4's rules
+    assert "schema 4 needs the field 'state_row'" in verify_shard(path)
 
 
 @pytest.mark.parametrize(
     "damage, rule",
     [
-        (lambda p: _drop(p, F.STATE_ROW), "schema 4 needs the field 'state_row', which is missing"),
-        (lambda p: _drop(p, F.BRANCH), "schema 4 needs the field 'branch', which is missing"),
+        (lambda p: _drop(p, F.STATE_ROW), "schema 5 needs the field 'state_row', which is missing"),
+        (lambda p: _drop(p, F.BRANCH), "schema 5 needs the field 'branch', which is missing"),
+        (
+            lambda p: _drop(p, F.OBJECT_POSE),
+            "schema 5 needs the field 'object_pose', which is missing",
+        ),
+        (
+            lambda p: _reshape(p, F.GRIPPER_POSE_TRUE, (12, 2, 2)),
+            "field 'gripper_pose_true' must be float32 (N, 4), is float32 (12, 2, 2)",
+        ),
+        (
+            lambda p: _set(p, F.OBJECT_POSE_BELIEVED, 7, np.full(7, np.nan, np.float32)),
+            "field 'object_pose_believed': row 7 is not finite",
+        ),
         (
             lambda p: _set(p, F.STATE_ROW, 3, 999),
             "row 3 points to row 999, outside the shard's 12 rows",
@@ -183,7 +213,7 @@ def test_verify_train_and_the_reader_refuse_a_shard_that_breaks_a_rule(damaged, 
     assert main(["dataset", "verify", str(out)]) == EXIT_INPUT
     printed = capsys.readouterr().out
     assert f"problem: {first}" in printed and "'state_row', which is missing" in printed
-    with pytest.raises(DatasetError, match=f"{first.name}: schema 4 needs the field 'state_row'"):
+    with pytest.raises(DatasetError, match=f"{first.name}: schema 5 needs the field 'state_row'"):
         GraspDataset(out)
     model = tmp_path / "m"
     args = ["train", str(out), "--out", str(model), "--preset", "tiny", "--iterations", "2"]

@@ -40,7 +40,7 @@ def run_policy_branched_trial(
             return motion, force1
         return _regrasp_of(chosen or policy.act(obs, rng), force0)
 
-    state = (rng, name, None, force0, _state(obs, force0))
+    state = (rng, name, None, force0, _state(obs, force0, world))
     return run_branches(world, trial_id, cfg, cfg.branches, state, first)
 
 

@@ -28,6 +28,7 @@ from regrasp.sim.episode import (
     regrasp,
 )
 from regrasp.sim.objects import drawn_colour
+from regrasp.sim.privileged import privileged_state
 from regrasp.sim.world import World
 
 OBJECT_COLOURS = ("own", "random")
@@ -167,10 +168,14 @@ def swept_force(rng: np.random.Generator, cfg: SimConfig, j: int, sweep: int) ->
     return low + width * (j + rng.uniform())
 
 
-def _state(obs: dict, force_before: float) -> dict[str, Any]:
+def _state(obs: dict, force_before: float, world: World | None = None) -> dict[str, Any]:
+    """A stored state from its observation; with ``world`` (in the state ``obs`` was taken
+    in) its privileged fields too, which branched shards store (schema 5)."""
     state = {name: obs[name] for name in F.IMAGE_FIELDS}
     state[F.POSE] = obs[F.POSE].astype(np.float32)
     state[F.FORCE_BEFORE] = np.float32(force_before)
+    if world is not None:
+        state.update(privileged_state(world))
     return state
 
 
@@ -209,7 +214,7 @@ def _first_grasp(world: World, trial_id: int, cfg: CollectConfig, depth: bool = 
     force0 = rng.uniform(*world.config.action_ranges().force_range_n)
     world.close(force0)  # records the pre-contact backgrounds first
     obs = world.observe(depth=depth)  # the dataset stores no depth image
-    return rng, name, cyl, force0, _state(obs, force0), obs
+    return rng, name, cyl, force0, _state(obs, force0, world), obs
 
 
 def run_trial(world: World, trial_id: int, cfg: CollectConfig, policy=None) -> TrialResult:
@@ -242,7 +247,7 @@ def _regrasp_trial(
     opens to the state every branch opens to), else observed."""
     seen: dict[str, dict] = {}  # the states on release and after the new close
     observe_release = (
-        (lambda: seen.update(release=_state(world.observe(False), force0)))
+        (lambda: seen.update(release=_state(world.observe(False), force0, world)))
         if release is None
         else None
     )
@@ -252,11 +257,11 @@ def _regrasp_trial(
         force1,
         lift=True,
         on_release=observe_release,
-        on_grasp=lambda: seen.update(hold=world.observe(False)),
+        on_grasp=lambda: seen.update(hold=world.observe(False), held=privileged_state(world)),
     )
     seen.setdefault("release", release)
     motion, force1, success = done.motion, done.force_n, bool(done.success)
-    s_hold = _state(seen["hold"], force1)
+    s_hold = {**_state(seen["hold"], force1), **seen["held"]}
     label_tactile = all(
         tactile_contact(world.tactile_image(s), world.tactile_background(s)) for s in F.SIDES
     )
@@ -333,4 +338,5 @@ def _mark_branch(result: TrialResult, trial_id: int, k: int) -> dict:
     result.examples[0][F.STATE_KEY] = (trial_id, "grasp")
     result.examples[2][F.STATE_KEY] = (trial_id, "release")
     release = result.examples[2]
-    return {key: release[key] for key in (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE)}
+    kept = (*F.IMAGE_FIELDS, F.POSE, F.FORCE_BEFORE, *F.PRIVILEGED_FIELDS)
+    return {key: release[key] for key in kept}

@@ -18,7 +18,7 @@ from typing import Any
 from regrasp import fields as F
 from regrasp.collect.onpolicy import run_policy_branched_trial
 from regrasp.collect.protocol import CollectConfig, run_branched_trial, run_trial
-from regrasp.data.schema import SCHEMA_VERSION, UNBRANCHED_SCHEMA_VERSION
+from regrasp.data.schema import schema_version
 from regrasp.data.shards import prepare_dataset_folder, shard_name, write_shard
 from regrasp.errors import ConfigError, check_count
 from regrasp.parallel import map_unordered
@@ -60,7 +60,8 @@ class ChunkSummary:
 
 def _collection_meta(cfg: CollectConfig, objects: ObjectSet) -> dict:
     meta = {
-        "schema_version": SCHEMA_VERSION if cfg.branches > 1 else UNBRANCHED_SCHEMA_VERSION,
+        # branched trials store their states' privileged fields (collect.protocol._state)
+        "schema_version": schema_version(cfg.branches > 1, privileged=True),
         "collect_config": cfg.to_dict(),
         "objects_source": objects.source,
         "objects_sha256": objects.content_sha256,

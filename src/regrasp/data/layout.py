@@ -18,8 +18,10 @@ from regrasp import fields as F
 from regrasp.data.schema import (
     ALL_FIELDS,
     BRANCH_FIELDS,
+    BRANCHED_SCHEMA_VERSION,
     IMAGE_FIELDS,
     KINDS,
+    PRIVILEGED_FIELDS,
     SCHEMA_VERSION,
     STRING_FIELDS,
     VECTOR_FIELDS,
@@ -32,13 +34,17 @@ class LayoutError(ValueError):
 
 def fields_of(version: int) -> dict[str, tuple[type, tuple[int, ...]]]:
     """The per-example numeric fields a shard of ``version`` has: (dtype, shape per row)."""
-    return {**VECTOR_FIELDS, **(BRANCH_FIELDS if version >= SCHEMA_VERSION else {})}
+    return {
+        **VECTOR_FIELDS,
+        **(BRANCH_FIELDS if version >= BRANCHED_SCHEMA_VERSION else {}),
+        **(PRIVILEGED_FIELDS if version >= SCHEMA_VERSION else {}),
+    }
 
 
 def check_layout(f: h5py.File, version: int) -> None:
     """Raise LayoutError at the first rule ``f`` (an open shard of schema ``version``)
     breaks: the fields and their dtypes and shapes, one entry per row, known kinds, 0/1
-    labels, and (schema 4) branches in range and state rows where the layout puts a state's
+    labels, finite privileged fields (schema 5) and (schema 4, 5) branches in range and state rows where the layout puts a state's
     images."""
     numeric = fields_of(version)
     for name in (*ALL_FIELDS, *numeric):
@@ -74,6 +80,10 @@ def check_layout(f: h5py.File, version: int) -> None:
     for name in F.LABELS:
         if not np.isin(f[name][:], (0, 1)).all():
             raise LayoutError(f"field {name!r} must be 0 or 1 in every row")
+    for name in PRIVILEGED_FIELDS if version >= SCHEMA_VERSION else ():
+        bad = np.nonzero(~np.isfinite(f[name][:]).all(axis=1))[0]
+        if bad.size:
+            raise LayoutError(f"field {name!r}: row {bad[0]} is not finite")
     if F.STATE_ROW in f:
         _check_states(f, kinds, n)
 

@@ -14,9 +14,12 @@ from regrasp.fields import IMAGE_FIELDS
 # real grasp judged as it is: no action, its pose and forces unknown, stored as NaN).
 # 4: counterfactual branches (BRANCH_FIELDS): K regrasps per state, the state's images
 # stored once. A shard without branches is still written as version 3, byte for byte.
-SCHEMA_VERSION = 4
+# 5: a branched shard with each state's privileged fields (PRIVILEGED_FIELDS), as the
+# simulator's collections write them; version 4 (without) still reads.
+SCHEMA_VERSION = 5
+BRANCHED_SCHEMA_VERSION = 4
 UNBRANCHED_SCHEMA_VERSION = 3
-READABLE_SCHEMA_VERSIONS = (2, 3, 4)  # a version-2 shard is a version-3 shard without "evaluate"
+READABLE_SCHEMA_VERSIONS = (2, 3, 4, 5)  # a version-2 shard is a version-3 shard without "evaluate"
 # grasp, hold, release: the three examples of a collection trial (docs/dataset.md);
 # evaluate: the one example of an imported real grasp (regrasp.collect.fos).
 KINDS = ("grasp", "hold", "release", "evaluate")
@@ -36,6 +39,8 @@ __all__ = [
     "UNKNOWN",
     "VECTOR_FIELDS",
     "BRANCH_FIELDS",
+    "BRANCHED_SCHEMA_VERSION",
+    "PRIVILEGED_FIELDS",
     "UNBRANCHED_SCHEMA_VERSION",
 ]
 # name -> (dtype, per-example shape); images are uint8 H x W x 3 of the sensors' config.
@@ -59,3 +64,17 @@ BRANCH_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
     F.BRANCH: (np.int32, ()),
     F.STATE_ROW: (np.int64, ()),
 }
+# Version 5 only: the privileged state (fields.PRIVILEGED_FIELDS, regrasp.sim.privileged).
+PRIVILEGED_FIELDS: dict[str, tuple[type, tuple[int, ...]]] = {
+    F.OBJECT_POSE: (np.float32, (7,)),
+    F.OBJECT_POSE_BELIEVED: (np.float32, (7,)),
+    F.GRIPPER_POSE_TRUE: (np.float32, (4,)),
+}
+
+
+def schema_version(branched: bool, privileged: bool) -> int:
+    """The version a shard is written as: 3 without branches, else 5 with the privileged
+    fields and 4 without."""
+    if not branched:
+        return UNBRANCHED_SCHEMA_VERSION
+    return SCHEMA_VERSION if privileged else BRANCHED_SCHEMA_VERSION

@@ -27,11 +27,11 @@ from regrasp.data.schema import (
     ALL_FIELDS,
     BRANCH_FIELDS,
     IMAGE_FIELDS,
+    PRIVILEGED_FIELDS,
     READABLE_SCHEMA_VERSIONS,
-    SCHEMA_VERSION,
     STRING_FIELDS,
-    UNBRANCHED_SCHEMA_VERSION,
     VECTOR_FIELDS,
+    schema_version,
 )
 from regrasp.errors import RegraspError
 
@@ -75,10 +75,11 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
     # Built in memory, then written by plain file I/O: a full disk raises one OSError (ENOSPC)
     # here, where HDF5 writing to a full disk crashed the process while closing the file.
     branched = F.BRANCH in examples[0]
+    privileged = branched and all(name in examples[0] for name in PRIVILEGED_FIELDS)
     state_rows = _state_rows(examples) if branched else None
     buffer = io.BytesIO()
     with h5py.File(buffer, "w") as f:
-        f.attrs["schema_version"] = SCHEMA_VERSION if branched else UNBRANCHED_SCHEMA_VERSION
+        f.attrs["schema_version"] = schema_version(branched, privileged)
         f.attrs["package_version"] = regrasp.__version__
         for key, value in attrs.items():
             f.attrs[key] = value if isinstance(value, str | int | float) else json.dumps(value)
@@ -90,7 +91,8 @@ def write_shard(path: Path, examples: list[dict[str, Any]], attrs: dict[str, Any
         if branched:
             f.create_dataset(F.BRANCH, data=np.asarray([e[F.BRANCH] for e in examples], np.int32))
             f.create_dataset(F.STATE_ROW, data=state_rows)
-        for name, (dtype, shape) in VECTOR_FIELDS.items():
+        stored = {**VECTOR_FIELDS, **(PRIVILEGED_FIELDS if privileged else {})}
+        for name, (dtype, shape) in stored.items():
             data = np.asarray([e[name] for e in examples], dtype=dtype).reshape(n, *shape)
             f.create_dataset(name, data=data)
         for name, length in STRING_FIELDS.items():
@@ -192,7 +194,8 @@ def verify_shard(path: Path) -> str | None:
     except DatasetError as exc:
         return f"{where}: {exc}".replace(f"{path}: ", "", 1)
     with f:
-        for name in (*ALL_FIELDS, *(b for b in BRANCH_FIELDS if b in f)):
+        optional = (*BRANCH_FIELDS, *PRIVILEGED_FIELDS)
+        for name in (*ALL_FIELDS, *(b for b in optional if b in f)):
             data = f[name]
             rows = range(data.shape[0]) if data.chunks else [slice(None)]
             for row in rows:

@@ -1,6 +1,6 @@
 """`regrasp collect --branches K`: K labelled regrasps per first grasp, the state's images
-stored once with each state's privileged fields (schema 5), read back as K full examples, never split apart; K = 1 writes the
-paper's protocol as schema 3."""
+stored once with each state's privileged fields (schema 5), read back as K full examples,
+never split apart; K = 1 writes the paper's protocol as schema 3."""
 
 from __future__ import annotations
 

@@ -55,11 +55,9 @@ def branched_examples(trials: int = 2, k: int = 2, privileged: bool = True) -> l
                     branch=b,
                 )
                 if privileged:
-                    e.update(
-                        object_pose=np.array([0, 0, 0.05, 1, 0, 0, 0], np.float32),
-                        object_pose_believed=np.array([0.001, 0, 0.05, 1, 0, 0, 0], np.float32),
-                        gripper_pose_true=np.array([0, 0, 0.06, 0.3], np.float32),
-                    )
+                    e[F.OBJECT_POSE] = np.array([0, 0, 0.05, 1, 0, 0, 0], np.float32)
+                    e[F.OBJECT_POSE_BELIEVED] = np.array([0.001, 0, 0.05, 1, 0, 0, 0], np.float32)
+                    e[F.GRIPPER_POSE_TRUE] = np.array([0, 0, 0.06, 0.3], np.float32)
                 if kind != "hold":
                     e[F.STATE_KEY] = (t, kind)
                 out.append(e)
@@ -102,7 +100,7 @@ def test_a_branched_shard_without_privileged_fields_is_schema_4_and_still_reads(
         (lambda p: _drop(p, F.BRANCH), "schema 5 needs the field 'branch', which is missing"),
         (
             lambda p: _drop(p, F.OBJECT_POSE),
-            "schema 5 needs the field 'object_pose', which is missing",
+            "schema 5 needs the field 'object_pose_true', which is missing",
         ),
         (
             lambda p: _reshape(p, F.GRIPPER_POSE_TRUE, (12, 2, 2)),

@@ -256,3 +256,28 @@ def test_an_absurd_magnitude_in_a_sim_config_file_exits_2_in_one_line(tmp_path, 
     err = capsys.readouterr().err.strip()
     assert "camera_rotation_sigma_deg must be within [0, 10] degrees" in err and "\n" not in err
     assert str(path) in err and not out.exists()
+
+
+def test_the_privileged_state_is_the_truth_and_the_belief_is_the_calibrations(easy_worlds):
+    """The stored object pose is where the object is; the believed one is where the robot's
+    calibration puts it, as it puts the point cloud (the truth in the ideal world); the
+    gripper's true pose is where the gripper is, its reading off by the arm's error."""
+    from regrasp.sim.objects import quat_to_mat
+    from regrasp.sim.privileged import privileged_observation
+
+    ideal, real = easy_worlds["ideal"], easy_worlds["realistic"]
+    for w in (ideal, real):
+        w.reset("green_tea_cup", (0.02, -0.03, 0.4))
+    state = privileged_observation(real)
+    p = real.object_position()
+    np.testing.assert_allclose(state[F.OBJECT_POSE][:3], p, atol=1e-6)
+    err = real.open_loop_error
+    pos, _ = real.front_camera_pose()
+    expected = (p - pos) @ rotation_matrix(err.camera_rotation_rad).T + pos + err.camera_shift_m
+    np.testing.assert_allclose(state[F.OBJECT_POSE_BELIEVED][:3], expected, atol=1e-6)
+    turn = rotation_matrix(err.camera_rotation_rad) @ quat_to_mat(real.object_quat())
+    np.testing.assert_allclose(quat_to_mat(state[F.OBJECT_POSE_BELIEVED][3:]), turn, atol=1e-5)
+    np.testing.assert_allclose(state[F.GRIPPER_POSE_TRUE], real.true_pose(), atol=1e-6)
+    assert state[F.OBJECT_PROPERTIES][3] == pytest.approx(real.object.mass_kg)
+    truth = privileged_observation(ideal)
+    np.testing.assert_array_equal(truth[F.OBJECT_POSE_BELIEVED], truth[F.OBJECT_POSE])

@@ -8,6 +8,7 @@ from pathlib import Path
 from regrasp.cli.common import add_force, add_training_options, claim
 from regrasp.errors import ConfigError, check_count
 from regrasp.model.config import PRESETS, VARIANTS
+from regrasp.model.teacher import VARIANT as TEACHER
 from regrasp.train.config import ENSEMBLE_SAMPLES
 
 MAX_MEMBERS = 64  # an ensemble's members, all in one checkpoint and scored together
@@ -21,7 +22,8 @@ def add_parser(sub) -> None:
         nargs="+",
         help="dataset folder(s) from `regrasp collect` (several: trained on all)",
     )
-    p.add_argument("--variant", default="tactile_vision", choices=list(VARIANTS))
+    help_ = f"the network's inputs; {TEACHER}: the teacher, trees on the simulator's state"
+    p.add_argument("--variant", default="tactile_vision", choices=[*VARIANTS, TEACHER], help=help_)
     p.add_argument("--preset", default="cpu", choices=list(PRESETS))
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--iterations", type=int, default=None, help="default: the preset's")
@@ -59,6 +61,7 @@ def add_parser(sub) -> None:
         "data, split and schedule), copied instead of trained again",
     )
     add_training_options(p)
+    _add_teacher_options(p)
     p.add_argument(
         "--cache-mib",
         type=int,
@@ -68,6 +71,27 @@ def add_parser(sub) -> None:
     p.add_argument("--no-progress", action="store_true")
     add_force(p)
     p.set_defaults(run=run, kept="the last checkpoint is kept; continue with --resume")
+
+
+def _add_teacher_options(p) -> None:
+    """--teacher, --teacher-actions, --teacher-weight: a student's teacher."""
+    p.add_argument(
+        "--teacher",
+        type=Path,
+        default=None,
+        help=f"train a student: a {TEACHER} teacher's checkpoint, whose scores of many "
+        "actions per stored state (drawn as the planner draws them) are soft targets "
+        "beside the labels (schema-5 data)",
+    )
+    p.add_argument(
+        "--teacher-actions", type=int, default=None, help="with --teacher: actions per state (32)"
+    )
+    p.add_argument(
+        "--teacher-weight",
+        type=float,
+        default=None,
+        help="with --teacher: the teacher term's weight in the loss (1.0)",
+    )
 
 
 def run(args) -> int:
@@ -92,6 +116,9 @@ def run(args) -> int:
     )
     if (args.folds is None) != (args.fold is None):
         raise ConfigError("folds", "and --fold go together")
+    if args.variant == TEACHER:
+        return _run_teacher(args)
+    cfg = _with_teacher(args, cfg)
     if args.ensemble is not None:
         return _run_ensemble(args, cfg)
     if args.ensemble_sample is not None or args.first_member is not None:
@@ -151,3 +178,40 @@ def _run_ensemble(args, cfg) -> int:
         f"{args.out}/checkpoint.pt, metrics.json"
     )
     return 0
+
+
+def _run_teacher(args) -> int:
+    from regrasp.train.teacher import train_teacher
+
+    for name in ("ensemble", "pretrained", "stop_after"):
+        if getattr(args, name) not in (None, False):
+            raise ConfigError(name, f"is for the networks, not the {TEACHER} teacher")
+    if args.resume:
+        raise ConfigError("resume", f"is for the networks: the {TEACHER} teacher trains anew")
+    claim(args, "training")
+    m = train_teacher(args.data, args.out, folds=args.folds, fold=args.fold, seed=args.seed or 0)
+    c = {"first_choice": float("nan"), "best": float("nan"), "random": float("nan")}
+    c.update(m.get("val_choice", {}))
+    print(
+        f"{TEACHER} teacher: validation accuracy {m['val_accuracy']:.1%} (chance "
+        f"{m['chance']:.1%}), AUC {m['val_auc']:.3f}, within-state AUC "
+        f"{m['val_within_state_auc']:.3f}; a state's top-scored regrasp holds "
+        f"{c['first_choice']:.1%} (the best of its regrasps {c['best']:.1%}, a random one "
+        f"{c['random']:.1%}); wrote {args.out}/checkpoint.pt"
+    )
+    return 0
+
+
+def _with_teacher(args, cfg):
+    """``cfg`` with the student's options (refused without --teacher)."""
+    if args.teacher is None:
+        for name in ("teacher_actions", "teacher_weight"):
+            if getattr(args, name) is not None:
+                raise ConfigError(name, "needs --teacher CHECKPOINT")
+        return cfg
+    changes = {"teacher": str(args.teacher.resolve())}
+    if args.teacher_actions is not None:
+        changes["teacher_actions"] = args.teacher_actions
+    if args.teacher_weight is not None:
+        changes["teacher_weight"] = args.teacher_weight
+    return replace(cfg, **changes)

@@ -18,6 +18,7 @@ from regrasp import fields as F
 from regrasp.data.schema import IMAGE_FIELDS, KINDS, NO_ACTION_KINDS
 from regrasp.data.shards import DatasetError, list_shards, open_shard, read_index, state_row_of
 from regrasp.errors import ConfigError
+from regrasp.sim.episode import gripper_frame_motion
 
 # The columns of ``action_vector``'s 13 numbers.
 POSE_COLUMNS = slice(5, 9)  # the state's gripper pose: x, y, z (m), yaw (rad)
@@ -34,6 +35,17 @@ def action_vector(
     ``use_target_force`` reads (``TARGET_FORCE_COLUMN``)."""
     force = np.asarray(force_after_n, dtype=np.float64)[..., None]
     return np.concatenate([action, pose, gripper_frame, force], axis=-1).astype(np.float32)
+
+
+def action_vectors(candidates: np.ndarray, pose: np.ndarray, force_now_n: float) -> np.ndarray:
+    """(N, 13) float32 ``action_vector``s of candidates (N, 5: dx, dy, dz [m, world frame],
+    dyaw [rad], the new absolute force [N]) from one state's ``pose`` and force: motion and
+    rotation, force change, the pose, motion in the gripper frame, the commanded force."""
+    c = np.asarray(candidates, dtype=np.float64)
+    frame = gripper_frame_motion(c[:, :3], float(pose[3]))
+    poses = np.broadcast_to(np.asarray(pose, float), (len(c), 4))
+    action = np.concatenate([c[:, :4], (c[:, 4] - force_now_n)[:, None]], axis=1)
+    return action_vector(action, poses, frame, c[:, 4])
 
 
 def dataset_roots(root: str | Path | Iterable[str | Path]) -> list[Path]:
@@ -60,8 +72,12 @@ class GraspDataset(torch.utils.data.Dataset):
         kinds: Iterable[str] = KINDS,
         objects: Iterable[str] | None = None,
         label: str = F.LABEL_SIM,
+        privileged: bool = False,
     ):
+        """``privileged``: every item carries its state's privileged fields too (schema-5
+        shards only: a student's teacher reads them)."""
         self.roots = dataset_roots(root)
+        self.privileged = privileged
         self.root = self.roots[0]
         self.kinds = tuple(kinds)
         unknown = set(self.kinds) - set(KINDS)
@@ -134,6 +150,10 @@ class GraspDataset(torch.utils.data.Dataset):
         item[F.OBJECT_NAME] = f[F.OBJECT_NAME][r].decode()
         item[F.TRIAL_ID] = int(f[F.TRIAL_ID][r])
         item[F.BRANCH] = int(f[F.BRANCH][r]) if F.BRANCH in f else 0
+        for name in F.PRIVILEGED_FIELDS if getattr(self, "privileged", False) else ():
+            if name not in f:
+                raise DatasetError(f"{f.filename}: no {name} (a schema-5 shard has it)")
+            item[name] = torch.from_numpy(f[name][r])
         return item
 
     def has_actions(self) -> bool:

@@ -44,8 +44,8 @@ def fields_of(version: int) -> dict[str, tuple[type, tuple[int, ...]]]:
 def check_layout(f: h5py.File, version: int) -> None:
     """Raise LayoutError at the first rule ``f`` (an open shard of schema ``version``)
     breaks: the fields and their dtypes and shapes, one entry per row, known kinds, 0/1
-    labels, finite privileged fields (schema 5) and (schema 4, 5) branches in range and state rows where the layout puts a state's
-    images."""
+    labels, finite privileged fields (schema 5), and (schema 4, 5) branches in range and
+    state rows where the layout puts a state's images."""
     numeric = fields_of(version)
     for name in (*ALL_FIELDS, *numeric):
         if name not in f:

@@ -14,6 +14,7 @@ from regrasp.errors import RegraspError
 from regrasp.policy.base import Policy
 from regrasp.sim.config import MAX_REGRASPS
 from regrasp.sim.episode import approach, place_object, regrasp
+from regrasp.sim.privileged import observe
 from regrasp.sim.world import World
 
 MAX_REFITS = 1  # fresh starts a policy may ask for in one episode
@@ -72,7 +73,7 @@ def run_placed(
     closes = refits = 0
     done: list[dict] = []
     while True:
-        action = policy.act(world.observe(), rng)
+        action = policy.act(observe(world, getattr(policy, "reads_world_state", False)), rng)
         if action.refit:
             if refits >= MAX_REFITS:
                 raise RegraspError(

@@ -41,6 +41,7 @@ from regrasp.sim.config import (
 )
 from regrasp.sim.episode import approach_first_grasp, place_object, regrasp
 from regrasp.sim.objects import name_seed
+from regrasp.sim.privileged import observe
 from regrasp.sim.world import World
 
 MAX_ACTIONS = 10_000  # random regrasps replayed per start (each a lift and a 4 s hold)
@@ -113,7 +114,7 @@ def measure_start(world: World, name: str, start: int, cfg: OracleConfig, policy
     }
     if policy is not None:
         world.reset_to(s0)
-        obs0 = world.observe()
+        obs0 = observe(world, getattr(policy, "reads_world_state", False))
         policy.reset()  # each start is a decision of its own
         out["predicted"] = policy.score_fn(obs0)(actions).astype(float).tolist()
         choice = policy.act(obs0, rng)

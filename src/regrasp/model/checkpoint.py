@@ -19,10 +19,12 @@ import torch
 from regrasp import fileio
 from regrasp.data.schema import READABLE_SCHEMA_VERSIONS, SCHEMA_VERSION
 from regrasp.errors import RegraspError, first_line
+from regrasp.model import teacher
 from regrasp.model.config import ModelConfig
 from regrasp.model.ensemble import Ensemble
 from regrasp.model.network import VisuoTactileNet
 from regrasp.model.safe_load import load_tensors
+from regrasp.model.teacher import TreeTeacher
 from regrasp.sim.config import SimConfig
 
 CHECKPOINT_VERSION = 1
@@ -183,7 +185,12 @@ def load_checkpoint(path: str | Path, variant: str | None = None) -> dict[str, A
         for key in ("model_config", "train_config", "extra"):
             ckpt[key] = json.loads(ckpt[key])
         ckpt["sim_config"] = json.loads(ckpt.get("sim_config", "null"))  # older: none
-        ModelConfig(**ckpt["model_config"])
+        if ckpt["variant"] == teacher.VARIANT:
+            teacher.TeacherConfig(**ckpt["model_config"])
+            if ckpt["train_config"].get("features") != list(teacher.FEATURE_NAMES):
+                raise ValueError("a teacher of other features than this regrasp computes")
+        else:
+            ModelConfig(**ckpt["model_config"])
     except (KeyError, TypeError, ValueError) as exc:
         raise CheckpointError(f"{path}: its metadata is damaged ({first_line(exc)})") from exc
     ckpt["path"] = str(path)
@@ -196,9 +203,17 @@ def sim_config_of(ckpt: dict[str, Any]) -> SimConfig | None:
     return None if d is None else SimConfig.from_dict(d)
 
 
-def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet | Ensemble:
+def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet | Ensemble | TreeTeacher:
     """The trained model (eval mode), with its normalisation and calibration; an
-    ``Ensemble`` for an ensemble checkpoint (``save_ensemble``)."""
+    ``Ensemble`` for an ensemble checkpoint (``save_ensemble``); a privileged teacher's
+    trees (``model.teacher``)."""
+    if ckpt["variant"] == teacher.VARIANT:
+        try:
+            return teacher.TreeTeacher.from_state(ckpt["model"])
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise CheckpointError(
+                f"{ckpt.get('path', 'checkpoint')}: its trees are damaged ({first_line(exc)})"
+            ) from exc
     states = ckpt["members"] if "members" in ckpt else [ckpt["model"]]
     models = []
     for i, state in enumerate(states):
@@ -217,6 +232,10 @@ def model_from_checkpoint(ckpt: dict[str, Any]) -> VisuoTactileNet | Ensemble:
 def single_model(ckpt: dict[str, Any], what: str) -> VisuoTactileNet:
     """``model_from_checkpoint`` for uses that take one network; an ensemble is refused in
     one line naming ``what`` and where its members are."""
+    if ckpt["variant"] == teacher.VARIANT:
+        raise CheckpointError(
+            f"{ckpt['path']}: a privileged teacher; {what} takes a network trained on images"
+        )
     if "members" in ckpt:
         raise CheckpointError(
             f"{ckpt['path']}: an ensemble; {what} takes one model (its "

@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from regrasp.data.dataset import action_vector
+from regrasp.data.dataset import action_vectors
 from regrasp.errors import ConfigError
-from regrasp.sim.config import ActionRanges
-from regrasp.sim.episode import gripper_frame_motion
+from regrasp.sim.config import PAPER_FORCE_SWEEP, PAPER_RANDOM_CANDIDATES, ActionRanges
 
 Bounds = tuple[np.ndarray, np.ndarray]  # (low, high) of the 5 action numbers
 
@@ -32,8 +31,8 @@ def paper_ranges() -> ActionRanges:
 
 def sample_candidates(
     rng: np.random.Generator,
-    n_random: int = 4900,
-    n_force_sweep: int = 100,
+    n_random: int = PAPER_RANDOM_CANDIDATES,
+    n_force_sweep: int = PAPER_FORCE_SWEEP,
     ranges: ActionRanges | None = None,
     bounds: Bounds | None = None,
 ) -> np.ndarray:
@@ -51,17 +50,6 @@ def sample_candidates(
     sweep = np.zeros((n_force_sweep, 5))
     sweep[:, 4] = np.linspace(*ranges.force_range_n, n_force_sweep) if n_force_sweep else []
     return np.concatenate([random, sweep])
-
-
-def action_vectors(candidates: np.ndarray, pose: np.ndarray, force_now_n: float) -> np.ndarray:
-    """(N, 13) float32 in the dataset's layout (``regrasp.data.dataset.action_vector``):
-    motion and rotation, force change, the state's pose, motion in the gripper frame, the
-    commanded force."""
-    c = np.asarray(candidates, dtype=np.float64)
-    frame = gripper_frame_motion(c[:, :3], float(pose[3]))
-    poses = np.broadcast_to(np.asarray(pose, float), (len(c), 4))
-    action = np.concatenate([c[:, :4], (c[:, 4] - force_now_n)[:, None]], axis=1)
-    return action_vector(action, poses, frame, c[:, 4])
 
 
 def start_support_bounds(ranges: ActionRanges, moved: np.ndarray) -> Bounds:

@@ -15,7 +15,7 @@ import numpy as np
 from regrasp.errors import ConfigError
 from regrasp.plan.actions import ActionRanges, Bounds, paper_ranges, sample_candidates
 from regrasp.plan.objectives import OBJECTIVES, choose, pessimistic_value
-from regrasp.sim.config import LIFT_THRESHOLD
+from regrasp.sim.config import LIFT_THRESHOLD, PAPER_FORCE_SWEEP, PAPER_RANDOM_CANDIDATES
 
 ScoreFn = Callable[[np.ndarray], np.ndarray]
 
@@ -37,8 +37,8 @@ def _decision(members: np.ndarray, cands: np.ndarray, i: int, evaluations: int) 
 class RandomSearch:
     """The paper: 4,900 uniform candidates + 100 zero-motion force sweeps, then an objective."""
 
-    n_random: int = 4900
-    n_force_sweep: int = 100
+    n_random: int = PAPER_RANDOM_CANDIDATES
+    n_force_sweep: int = PAPER_FORCE_SWEEP
     ranges: ActionRanges = field(default_factory=paper_ranges)
     objective: str = "max_success"
     threshold: float = LIFT_THRESHOLD  # for min_force

@@ -47,12 +47,18 @@ def policy_from_checkpoint(
 ):
     """``build_policy`` from a checkpoint already read (``model.checkpoint.load_checkpoint``)."""
     from regrasp.model.checkpoint import model_from_checkpoint, sim_config_of
+    from regrasp.model.teacher import TreeTeacher
     from regrasp.policy.baselines import RandomRegraspPolicy
     from regrasp.policy.learned import LearnedPolicy
+    from regrasp.policy.teacher import TeacherPolicy
 
     config = config or PolicyConfig()
     model = model_from_checkpoint(ckpt)
     sim = sim or sim_config_of(ckpt) or SimConfig()
+    if isinstance(model, TreeTeacher):
+        if name != "learned":
+            raise ConfigError("policy", f"{ckpt['path']} is a privileged teacher: use learned")
+        return TeacherPolicy(model, config, sim, name=ckpt["variant"])
     if name == "random":
         stable = _StabilityClassifier(model, config.precision)
         return RandomRegraspPolicy(stable=stable, threshold=config.threshold, sim=sim)

@@ -150,6 +150,12 @@ class RegraspConfig:
     placement_tries: int = 5  # redraw an object's pose when it rolls out of the workspace
 
 
+# The paper's candidates per decision (section IV-B): uniform draws in the ranges, and
+# zero-motion changes of the force alone (plan.actions.sample_candidates).
+PAPER_RANDOM_CANDIDATES = 4900
+PAPER_FORCE_SWEEP = 100
+
+
 @dataclass(frozen=True)
 class ActionRanges:
     """One regrasp's ranges: motion per axis (m), rotation (deg), the new force (N). Derived

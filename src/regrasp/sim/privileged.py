@@ -70,3 +70,12 @@ def privileged_observation(world) -> dict[str, np.ndarray]:
     """``privileged_state`` plus the object's properties: what a teacher needs to score a
     state's candidate actions in simulation (``regrasp.policy.teacher``)."""
     return {**privileged_state(world), F.OBJECT_PROPERTIES: object_properties(world.object)}
+
+
+def observe(world, privileged: bool = False) -> dict:
+    """The robot's observation; with ``privileged`` (a teacher's policy:
+    ``reads_world_state``) the simulator's state beside it (``privileged_observation``)."""
+    obs = world.observe()
+    if privileged:
+        obs.update(privileged_observation(world))
+    return obs

@@ -66,6 +66,13 @@ class TrainConfig:
     fusion_layers: int | None = None
     pool: str | None = None
     half_turn: bool | None = None  # ModelConfig.half_turn (model.symmetry); None: the preset's
+    # A student (train.student): besides each example's own label, ``teacher_actions``
+    # actions per state, drawn as the planner draws its candidates, each with the privileged
+    # teacher's score (``teacher``: its checkpoint; schema-5 data) as a soft target, that
+    # loss weighted ``teacher_weight``. "": the paper's loss.
+    teacher: str = ""
+    teacher_actions: int = 32
+    teacher_weight: float = 1.0
 
     @property
     def resampled(self) -> bool:
@@ -98,6 +105,13 @@ class TrainConfig:
                 "ensemble_sample",
                 f"must be one of {', '.join(ENSEMBLE_SAMPLES)}, got {self.ensemble_sample!r}",
             )
+        if not (self.teacher_weight >= 0.0 and math.isfinite(self.teacher_weight)):
+            raise ConfigError(
+                "teacher_weight", f"must be a finite number >= 0, got {self.teacher_weight}"
+            )
+        t = self.teacher_actions
+        if isinstance(t, bool) or not isinstance(t, int) or not 1 <= t <= 4096:
+            raise ConfigError("teacher_actions", f"must be a whole number in [1, 4096], got {t!r}")
         if not (self.rank_weight >= 0.0 and math.isfinite(self.rank_weight)):
             raise ConfigError(
                 "rank_weight", f"must be a finite number >= 0, got {self.rank_weight}"

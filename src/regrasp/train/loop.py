@@ -61,6 +61,8 @@ from regrasp.train.ranking import (
     within_state_rank_loss,
 )
 from regrasp.train.setup import Run, build_run, weights_in_sync
+from regrasp.train.student import TeacherTargets, student_dataset
+from regrasp.train.teacher import check_privileged
 
 
 def train(
@@ -88,7 +90,9 @@ def train(
         raise ConfigError("iterations", f"must be at least 1, got {cfg.iterations}")
     if cfg.threads < 0:
         raise ConfigError("threads", f"must be at least 1 (0: automatic), got {cfg.threads}")
-    everything = GraspDataset(roots, cfg.kinds, label=cfg.label)
+    if cfg.teacher:
+        check_privileged(roots)
+    everything = student_dataset(roots, cfg.kinds, cfg.label, cfg.teacher)
     if network.use_action and not everything.has_actions():
         raise ConfigError(
             "variant",
@@ -109,6 +113,9 @@ def train(
     threads_before = torch.get_num_threads()
     try:  # the run's thread count (set by build_run), this process's own again afterwards
         run = build_run(roots, out, variant, preset, cfg, parts, pretrained, resume)
+        if cfg.teacher and run.world > 1:
+            raise ConfigError("teacher", "trains a student in one process (no DDP)")
+        run.teacher = TeacherTargets(cfg, roots, run.sim_config) if cfg.teacher else None
         return _run(run, everything, masks, roots, folds, fold, stop_after, progress)
     finally:
         torch.set_num_threads(threads_before)
@@ -272,7 +279,14 @@ def _step(run: Run, batch: dict, it: int) -> float:
     if cfg.hue_augment:
         hue_gen = torch.Generator().manual_seed(seed + HUE_SEED_OFFSET)
         batch = {**batch, F.RGB: rotate_hue(batch[F.RGB], hue_gen)}
-    loss = train_step(run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight)
+    dense = (
+        None
+        if run.teacher is None
+        else (lambda net, state: run.teacher.loss(net, state, batch, it))
+    )
+    loss = train_step(
+        run.net, run.opt, batch, gen, cfg.precision, run.device, cfg.rank_weight, dense
+    )
     run.sched.step()
     return loss
 
@@ -285,15 +299,25 @@ def train_step(
     precision: str,
     device: torch.device,
     rank_weight: float = 0.0,
+    dense=None,
 ) -> float:
     """Forward, cross-entropy (plus ``rank_weight`` x the within-state ranking term over the
     batch's ``F.STATE_GROUP``), backward, update; returns the loss. ``precision`` ``bf16``
-    runs the passes under bfloat16 autocast; the logits and the loss are float32."""
+    runs the passes under bfloat16 autocast; the logits and the loss are float32. ``dense(net,
+    state)``, a student's (``train.student.TeacherTargets``), adds its teacher's term from the
+    batch's encoded states (one process: a student does not run under DDP)."""
     batch = {k: (v.to(device) if torch.is_tensor(v) else v) for k, v in batch.items()}
     with torch.autocast(device.type, dtype=torch.bfloat16, enabled=precision == "bf16"):
-        logits = net(batch, generator)
+        if dense is None:
+            logits = net(batch, generator)
+        else:
+            state = net.encode_state(batch, generator)
+            logits = net.score(state, batch.get(F.ACTION_VECTOR))
+            extra = dense(net, state)
     labels = batch[F.LABEL].float()
     loss = nnf.binary_cross_entropy_with_logits(logits.float(), labels)
+    if dense is not None:
+        loss = loss + extra.float()
     if rank_weight > 0:
         groups = batch[F.STATE_GROUP]
         loss = loss + rank_weight * within_state_rank_loss(logits.float(), labels, groups)

@@ -51,6 +51,7 @@ class Run:
     # the schema of the training data (3 without counterfactual branches): a checkpoint of
     # unbranched data stays readable by a regrasp that predates schema 4
     schema_version: int = UNBRANCHED_SCHEMA_VERSION
+    teacher: Any = None  # a student's dense targets (train.student.TeacherTargets)
 
     def save(self, iteration: int, extra: dict | None = None) -> None:
         save_checkpoint(

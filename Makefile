@@ -23,6 +23,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_collect.py
 	$(BIN)/python benchmarks/bench_branching.py
 	$(BIN)/python benchmarks/bench_model.py
+	OMP_NUM_THREADS=1 $(BIN)/python benchmarks/bench_teacher.py
 	$(BIN)/regrasp plan-bench
 
 lint: $(STAMP)

@@ -51,7 +51,9 @@ STATE_KEY = "state_key"
 STATE_GROUP = "state_group"
 # The privileged state (schema 5): what the simulator knows of a state and no sensor shows;
 # a teacher's input (regrasp.model.teacher), never the network's.
-OBJECT_POSE = "object_pose_true"  # the object's frame (bounding-box centre): x, y, z (m), quat w x y z
+OBJECT_POSE = (
+    "object_pose_true"  # the object's frame (bounding-box centre): x, y, z (m), quat w x y z
+)
 OBJECT_POSE_BELIEVED = "object_pose_believed"  # the same as the robot's calibration places it
 GRIPPER_POSE_TRUE = "gripper_pose_true"  # where the gripper is: x, y, z (m), yaw (rad)
 PRIVILEGED_FIELDS = (OBJECT_POSE, OBJECT_POSE_BELIEVED, GRIPPER_POSE_TRUE)

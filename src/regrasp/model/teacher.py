@@ -165,22 +165,40 @@ class TreeTeacher:
         self.a = {k: np.asarray(arrays[k]) for k in NODE_ARRAYS}
         self.roots, self.baseline = np.asarray(roots, dtype=np.int64), float(baseline)
         self.depth = _max_depth(self.a, self.roots)
+        self._predictors = None
 
     def raw(self, x: np.ndarray) -> np.ndarray:
-        """The trees' summed log-odds of success for features ``x`` (N, D)."""
-        a, x = self.a, np.asarray(x, dtype=np.float64)
-        node = np.broadcast_to(self.roots, (len(x), len(self.roots))).copy()  # (N, trees)
-        rows = np.arange(len(x))[:, None]
-        for _ in range(self.depth):
-            leaf = a["is_leaf"][node].astype(bool)
-            if leaf.all():
-                break
-            value = x[rows, a["feature"][node]]
-            left = np.where(
-                np.isnan(value), a["missing_left"][node] == 1, value <= a["threshold"][node]
-            )
-            node = np.where(leaf, node, np.where(left, a["left"][node], a["right"][node]))
-        return self.baseline + a["value"][node].sum(axis=1)
+        """The trees' summed log-odds of success for features ``x`` (N, D), one thread."""
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        none = np.zeros((0, 8), dtype=np.uint32)  # no categorical feature
+        index = np.zeros(x.shape[1], dtype=np.uint32)
+        out = np.full(len(x), self.baseline)
+        for tree in self._trees():
+            out += tree.predict(x, none, index, 1)
+        return out
+
+    def _trees(self) -> list:
+        """scikit-learn's compiled tree predictors (its pinned version) of the stored arrays,
+        built once: a decision's 5,000 candidates in milliseconds."""
+        if getattr(self, "_predictors", None) is None:
+            from sklearn.ensemble._hist_gradient_boosting.common import PREDICTOR_RECORD_DTYPE
+            from sklearn.ensemble._hist_gradient_boosting.predictor import TreePredictor
+
+            a, ends = self.a, [*self.roots[1:], len(self.a["value"])]
+            trees, empty = [], np.zeros((0, 8), dtype=np.uint32)
+            for start, end in zip(self.roots, ends, strict=True):
+                nodes = np.zeros(end - start, dtype=PREDICTOR_RECORD_DTYPE)
+                leaf = a["is_leaf"][start:end] == 1
+                nodes["value"] = a["value"][start:end]
+                nodes["feature_idx"] = a["feature"][start:end]
+                nodes["num_threshold"] = a["threshold"][start:end]
+                nodes["missing_go_to_left"] = a["missing_left"][start:end]
+                nodes["left"] = np.where(leaf, 0, a["left"][start:end] - start)
+                nodes["right"] = np.where(leaf, 0, a["right"][start:end] - start)
+                nodes["is_leaf"] = a["is_leaf"][start:end]
+                trees.append(TreePredictor(nodes, empty, empty))
+            self._predictors = trees
+        return self._predictors
 
     def probability(self, x: np.ndarray) -> np.ndarray:
         return 1.0 / (1.0 + np.exp(-self.raw(x)))

@@ -58,7 +58,14 @@ def test_the_stages_run_in_order_on_all_the_data_so_far(built):
     splits = json.loads((model / "splits.json").read_text())
     assert {str(out / "data_r0"), str(out / "data_r1")} <= set(map(str, splits["data"]))
     stages = json.loads((out / META_FILE).read_text())["stages"]
-    assert list(stages)[:4] == ["collect_r0", "train_r0", "collect_r1", "train_r1"]
+    assert list(stages)[:6] == [
+        *("collect_r0", "train_r0", "collect_r1", "train_r1"),
+        *("train_teacher", "train_student"),
+    ]
+    teacher, student = out / "models" / "teacher", out / "models" / "student"
+    assert json.loads((teacher / "config.json").read_text())["data"] == splits["data"]
+    taught = json.loads((student / "config.json").read_text())["train"]
+    assert taught["teacher"] == str(teacher) and taught["iterations"] == 3
     summary = (out / SUMMARY_FILE).read_text()
     assert "models/r1" in summary and "in all" in summary
 
@@ -100,6 +107,14 @@ def test_the_measurement_pairs_the_model_with_vision_and_the_cylinder(built, cap
     recipe, cylinder = (out / "table2" / p / stem for p in ("recipe", "cylinder"))
     assert main(["compare", str(recipe), str(cylinder)]) == 0  # the CLI agrees
     assert f"{100 * d['difference']:+.1f} points" in capsys.readouterr().out
+    for policy, checkpoint in (("student", "student"), ("ceiling", "teacher")):
+        config = json.loads((out / "table2" / policy / stem / "config.json").read_text())
+        assert config["checkpoint"] == str(out / "models" / checkpoint)
+    for pair in ("student_minus_cylinder", "student_minus_vision", "ceiling_minus_cylinder"):
+        assert (out / "table2" / f"{pair}_{stem}.json").is_file()
+    assert "student minus cylinder" in table2 and "student replay" in table2
+    student = json.loads((out / "oracle_student" / "oracle_config.json").read_text())["config"]
+    assert student["checkpoint"] == str(out / "models" / "student")
     saved = json.loads((out / "oracle" / "oracle_config.json").read_text())["config"]
     assert saved["checkpoint"] == str(model) and saved["actions"] == 3
     assert saved["world"] == "realistic"

@@ -1,5 +1,6 @@
 """`regrasp recipe --out DIR [--scale full|demo]`: the project's best model, built by one
-resumable command (collection, on-policy rounds, training; ``pipeline.recipe``)."""
+resumable command (collection, on-policy rounds, training, the privileged teacher and its
+student; ``pipeline.recipe``, ``pipeline.ceiling``)."""
 
 from __future__ import annotations
 
@@ -23,9 +24,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--evaluate",
         action="store_true",
-        help="then measure the model: Table 2 on easy, hard and the rule-book objects with the "
-        "paper's recipe, a vision-only model on the same data and the cylinder on the same "
-        "placements, paired, and its counterfactual replay (table2.md)",
+        help="then measure the models: Table 2 on easy, hard and the rule-book objects with "
+        "the paper's recipe, of the last round's model, the student, the teacher (the "
+        "ceiling), a vision-only model on the same data and the cylinder on the same "
+        "placements, paired, and the replays (table2.md)",
     )
     p.add_argument("--grasps", type=int, default=20, help="with --evaluate: per object (20)")
     add_world(p)

@@ -44,12 +44,14 @@ KEPT_ROOT = Path(__file__).resolve().parents[3] / "docs" / "results"
 FULL_RECIPE = "recipe_full"  # the kept measurement of `regrasp recipe --scale full`
 LEFT_BEHIND = ("parts", "data_r")  # oracle parts and collections: what made the figures
 BLOCK = re.compile(r"(<!-- results (?P<folder>\S+) -->\n)(?P<body>.*?)(<!-- /results -->)", re.S)
-# The recipe measurement's columns (pipeline.recipe.MEASURED): folder name, heading
+# The recipe measurement's columns (pipeline.measure.MEASURED): folder name, heading
 RECIPE_COLUMNS = (
     ("recipe", "tactile+vision, paper's planner"),
     ("recommended", "tactile+vision, recommended recipe"),
     ("vision", "vision, paper's planner"),
     ("cylinder", "cylinder (10 N)"),
+    ("student", "student of the teacher, paper's planner"),
+    ("ceiling", "teacher (privileged), paper's planner"),
 )
 
 

@@ -10,8 +10,10 @@ interrupted build; its wall time goes to ``recipe.json``, the summary to ``recip
 
 RUN/data_r0 .. data_rR     the collections (COMPLETE when their stage finished)
 RUN/models/r0 .. rR        the models (checkpoint.pt, metrics.json, ...); rR is the recipe's
+RUN/models/teacher, student   then the privileged teacher and its student (pipeline.ceiling)
 RUN/recipe.json recipe.md  stage times, the scale and the world; the summary
 RUN/models/vision, table2/, oracle/, table2.md   with --evaluate: the measurement
+                           (pipeline.measure)
 """
 
 from __future__ import annotations
@@ -19,11 +21,11 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 from regrasp import fileio
 from regrasp.errors import ConfigError, check_count
+from regrasp.pipeline.ceiling import STUDENT_ORACLE, build_teacher_and_student
 from regrasp.pipeline.layout import DONE_FILE
 from regrasp.pipeline.stages import Stages
 from regrasp.sim.config import SimConfig
@@ -166,15 +168,23 @@ class Recipe:
         self.train_model(f"train_r{r}", VARIANT, self.model(r), iterations, data)
 
     def train_model(
-        self, stage: str, variant: str, folder: Path, iterations: int, data: list[Path]
+        self,
+        stage: str,
+        variant: str,
+        folder: Path,
+        iterations: int,
+        data: list[Path],
+        teacher: str = "",
     ) -> None:
         """One training of the recipe's schedule (fold 0 of its folds, its threads), resumed
-        from its checkpoint when one is there."""
+        from its checkpoint when one is there; with ``teacher``, a student of it."""
+        from dataclasses import replace
+
         from regrasp.train.config import train_config
         from regrasp.train.loop import train
 
         s = self.s
-        cfg = train_config(s.preset, iterations, threads=s.threads)
+        cfg = replace(train_config(s.preset, iterations, threads=s.threads), teacher=teacher)
 
         def run() -> None:
             resume = (folder / "checkpoint.pt").exists()
@@ -220,143 +230,6 @@ class Recipe:
         return "\n".join(lines) + "\n"
 
 
-# The measurement's policies: (column, model or None for the cylinder, policy recipe)
-MEASURED = (
-    ("recipe", "model", "paper"),
-    ("recommended", "model", "recommended"),
-    ("vision", "vision", "paper"),
-    ("cylinder", None, "paper"),
-)
-
-
-class _Table2:
-    """The recipe's measurement: Table 2 of its model with the paper's policy recipe and the
-    recommended one, a vision-only model trained on the same data and the cylinder baseline on
-    the same placements (seed 0, ``grasps`` per object), their paired differences, and the
-    model's counterfactual replay (one start per object of every set, ``oracle_actions``
-    regrasps)."""
-
-    def __init__(self, recipe: Recipe, grasps: int, sets: tuple[str, ...]):
-        self.r, self.grasps, self.sets = recipe, check_count("grasps", grasps, 1, 10_000), sets
-        self.model = recipe.model(recipe.s.rounds)
-
-    def folder(self, policy: str, set_name: str) -> Path:
-        return self.r.out / "table2" / policy / Path(set_name).stem
-
-    def train_vision(self) -> None:
-        s = self.r.s
-        data = [self.r.data(k) for k in range(s.rounds + 1)]
-        folder = self.r.out / "models" / "vision"
-        self.r.train_model("train_vision", "vision", folder, s.final_iterations, data)
-
-    def checkpoint(self, model: str | None) -> Path | None:
-        if model is None:
-            return None
-        return self.model if model == "model" else self.r.out / "models" / model
-
-    def evaluate(self, policy: str, model: str | None, recipe_name: str, set_name: str) -> None:
-        from regrasp.evaluate.run import evaluate, write_run_config
-        from regrasp.policy.build import build_policy
-        from regrasp.policy.config import recipe
-        from regrasp.sim.objects import load_object_set
-
-        checkpoint = self.checkpoint(model)
-        folder, config, sim = self.folder(policy, set_name), recipe(recipe_name), self.r.sim
-
-        def run() -> None:
-            kind = "cylinder" if checkpoint is None else "learned"
-            pol = build_policy(None if checkpoint is None else str(checkpoint), config, kind)
-            objects = load_object_set(set_name)
-            evaluate(
-                objects,
-                set_name,
-                pol,
-                folder,
-                self.grasps,
-                0,
-                config.max_regrasps,
-                progress=self.r.progress,
-                sim=sim,
-            )
-            arguments = {
-                "policy": kind,
-                "checkpoint": None if checkpoint is None else str(checkpoint),
-                "recipe": recipe_name,
-                "objects": set_name,
-                "trials": self.grasps,
-                "seed": 0,
-                "sim_config": None,
-                "world": sim.open_loop.world,
-                "calibration_seed": sim.open_loop.calibration_seed,
-            }
-            write_run_config(folder, arguments, config if checkpoint else None, policy_name=policy)
-
-        self.r.stages.run(f"evaluate {policy} {Path(set_name).stem}", folder / "metrics.json", run)
-
-    def oracle(self) -> None:
-        from regrasp.evaluate.oracle import OracleConfig, run_oracle
-        from regrasp.model.checkpoint import checkpoint_sha256
-        from regrasp.policy.build import checked_learned_policy
-        from regrasp.policy.config import recipe
-        from regrasp.sim.objects import load_object_set
-
-        folder, policy = self.r.out / "oracle", recipe("paper").to_dict()
-        sha, world = checkpoint_sha256(self.model), self.r.sim.open_loop
-        cfg = OracleConfig(
-            starts=1,
-            actions=self.r.s.oracle_actions,
-            checkpoint=str(self.model),
-            checkpoint_sha256=sha,
-            policy=policy,
-            world=world.world,
-            calibration_seed=world.calibration_seed,
-        )
-        factory = partial(checked_learned_policy, str(self.model), sha, policy)
-        sets = {name: load_object_set(name) for name in self.sets}
-        self.r.stages.run(
-            "oracle",
-            folder / "oracle.json",
-            lambda: run_oracle(sets, cfg, folder, 1, factory, progress=self.r.progress),
-        )
-
-    def summary(self) -> str:
-        """table2.md: each set's three policies and the paired differences."""
-        from regrasp.evaluate.compare import difference_line, paired_difference
-
-        lines = [
-            f"# Table 2 of the recipe's model ({self.grasps} grasps per object, paired)",
-            "",
-            "| objects | the recipe's model | the same, recommended policy | vision, same data "
-            "| cylinder |",
-            "|---|---|---|---|---|",
-        ]
-        diffs = []
-        for set_name in self.sets:
-            rates = []
-            for policy, _, _ in MEASURED:
-                m = json.loads((self.folder(policy, set_name) / "metrics.json").read_text())
-                rates.append(f"{m['overall']['set_average']:.1%}")
-            lines.append(f"| {Path(set_name).stem} | " + " | ".join(rates) + " |")
-            pairs = (("recipe", "cylinder"), ("recipe", "vision"), ("recommended", "cylinder"))
-            for a, b in pairs:
-                d = paired_difference(self.folder(a, set_name), self.folder(b, set_name))
-                fileio.write_text(
-                    self.r.out / "table2" / f"{a}_minus_{b}_{Path(set_name).stem}.json",
-                    json.dumps(d, indent=2),
-                )
-                named = {**d, "objects": Path(set_name).stem}  # a path reads as its file name
-                diffs.append(f"- {a} minus {b}, " + difference_line(named))
-        oracle = json.loads((self.r.out / "oracle" / "oracle.json").read_text())["sets"]
-        lines += ["", *diffs, ""]
-        lines += [
-            f"- replay, {Path(k).stem}: first choice {v['policy_choice']:.1%}, best of "
-            f"{self.r.s.oracle_actions} "
-            f"{v['best_of_k']:.1%}, regret {100 * v['regret']:.1f}"
-            for k, v in oracle.items()
-        ]
-        return "\n".join(lines) + "\n"
-
-
 def run_recipe(
     out: str | Path,
     scale: str | RecipeScale = "full",
@@ -369,17 +242,21 @@ def run_recipe(
     """Build (or continue) the recipe in ``out`` in the world ``sim`` (default: the default
     world); with ``grasps``, measure it too (``table2.md``: Table 2 on ``sets``, default
     ``TABLE2_SETS``, at ``grasps`` per object). Returns the recipe's model folder."""
+    from regrasp.pipeline.measure import Table2
+
     scale = recipe_scale(scale)
     recipe = Recipe(Path(out), scale, sim or SimConfig(), progress, log)
-    table2 = None if grasps is None else _Table2(recipe, grasps, sets or table2_sets())
+    table2 = None if grasps is None else Table2(recipe, grasps, sets or table2_sets())
     recipe.build()
+    student = build_teacher_and_student(recipe)
     fileio.write_text(Path(out) / SUMMARY_FILE, recipe.summary())
     if table2 is not None:
         table2.train_vision()
         for set_name in table2.sets:
-            for policy, model, recipe_name in MEASURED:
+            for policy, model, recipe_name in table2.measured:
                 table2.evaluate(policy, model, recipe_name, set_name)
         table2.oracle()
+        table2.oracle(student, STUDENT_ORACLE)
         fileio.write_text(Path(out) / TABLE2_FILE, table2.summary())
     return recipe.model(scale.rounds)
 

@@ -115,14 +115,21 @@ def evaluate_scores(probs: np.ndarray, labels: np.ndarray, ds: GraspDataset) -> 
 
 
 def train_teacher(
-    data, out: str | Path, cfg: TeacherConfig | None = None, folds=None, fold=None, seed: int = 0
+    data,
+    out: str | Path,
+    cfg: TeacherConfig | None = None,
+    folds=None,
+    fold=None,
+    seed: int = 0,
+    replace: bool = False,
 ) -> dict[str, Any]:
     """Fit the teacher on ``data`` (fold ``fold`` of ``folds`` held out, as the network's
-    splits are made) and write checkpoint.pt, config.json and metrics.json into ``out``."""
+    splits are made) and write checkpoint.pt, config.json and metrics.json into ``out``
+    (``replace``: over a checkpoint there, as a stage redone after a kill does)."""
     from sklearn.ensemble import HistGradientBoostingClassifier
 
     cfg, roots, out = cfg or TeacherConfig(), dataset_roots(data), Path(out)
-    if (out / CHECKPOINT_FILE).exists():
+    if (out / CHECKPOINT_FILE).exists() and not replace:
         raise ConfigError("out", f"{out / CHECKPOINT_FILE} exists; train into a new folder")
     check_privileged(roots)
     ds = GraspDataset(roots, ACTION_KINDS)

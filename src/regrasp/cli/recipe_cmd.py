@@ -18,8 +18,9 @@ def add_parser(sub) -> None:
         "--scale",
         default="full",
         choices=list(RECIPE_SCALES),
-        help="full: 600 + 3 x 160 states (about 70-80 min on 2 cores); demo: 160 + 48 states, "
-        "one round (about 14 min)",
+        help="full: 600 + 3 x 160 states (about 70-80 min on 2 cores, then the teacher and "
+        "its student); demo: 160 + 48 states, one round (about 14 min); student: 600 states, "
+        "no round, the paper's network and the student on them",
     )
     p.add_argument(
         "--evaluate",

@@ -9,7 +9,9 @@ kept folder holds decides the table it becomes (``render``):
   paper's policy recipe and the recommended one, vision and the cylinder, paired against
   the cylinder, beside the paper's figures; Table 1 of its models; the replay's regret;
 - paired comparisons (``A_minus_B_SET.json``, as ``regrasp compare --json`` writes them);
-- a minimum-force run (``min_force.json``).
+- a minimum-force run (``min_force.json``);
+- the learnable ceiling (``teacher/metrics.json``, ``WORLD/teacher|cylinder/SET``): the
+  privileged teacher with the paper's planner against the cylinder, in each world.
 
 A Markdown file names a kept folder between ``<!-- results FOLDER -->`` and
 ``<!-- /results -->``; ``update_markdown`` rewrites every such block from its folder, so a
@@ -262,6 +264,58 @@ def comparison_block(folder: Path) -> list[str]:
     return lines
 
 
+def _set_order(name: str) -> int:
+    return ("easy", "hard").index(name) if name in ("easy", "hard") else 2
+
+
+def ceiling_block(folder: Path) -> list[str]:
+    """The learnable ceiling: the teacher (``teacher/metrics.json``) with the paper's planner
+    against the cylinder, paired, in each world it was measured in (``WORLD/teacher/SET``,
+    ``WORLD/cylinder/SET``, ``WORLD/ceiling_minus_cylinder_SET.json``)."""
+    worlds = [w for w in ("realistic", "ideal") if (folder / w / "cylinder").is_dir()]
+    sets = sorted(
+        {p.parent.name for p in (folder / worlds[0] / "cylinder").glob("*/metrics.json")},
+        key=_set_order,
+    )
+    head = "| objects | " + " | ".join(
+        f"teacher, {w} | cylinder, {w} | teacher minus cylinder, {w} [paired 95%]" for w in worlds
+    )
+    lines = [head + " |", "|---" * (1 + 3 * len(worlds)) + "|"]
+    lifts = []
+    for s in sets:
+        cells = []
+        for w in worlds:
+            t = _json(folder / w / "teacher" / s / "metrics.json")
+            c = _json(folder / w / "cylinder" / s / "metrics.json")
+            d = _json(folder / w / f"ceiling_minus_cylinder_{s}.json")
+            cells += [_rate(t), _rate(c), _difference(d)]
+            lifts.append(t["overall"])
+        lines.append(f"| {_label(s)} | " + " | ".join(cells) + " |")
+    m, grasps = (
+        _json(folder / "teacher" / "metrics.json"),
+        _json(folder / worlds[0] / "cylinder" / sets[0] / "config.json")["trials"],
+    )
+    c = m["val_choice"]
+    chosen = sum(x["lifts_chosen_held"] for x in lifts), sum(x["lifts_chosen"] for x in lifts)
+    forced = sum(x["lifts_forced_held"] for x in lifts), sum(x["lifts_forced"] for x in lifts)
+    regrasps = sum(x["mean_regrasps"] for x in lifts) / len(lifts)
+    return [
+        f"Grasp success, the set average at {grasps} grasps per object, the same placements "
+        "for both (Wilson 95%):",
+        "",
+        *lines,
+        "",
+        f"The teacher on the training objects held out of its training: accuracy "
+        f"{m['val_accuracy']:.1%} (chance {m['chance']:.1%}), ROC-AUC {m['val_auc']:.3f}, "
+        f"within-state AUC {m['val_within_state_auc']:.3f}; of a state's "
+        f"labelled regrasps its first choice holds {c['first_choice']:.1%}, the best "
+        f"{c['best']:.1%}, a random one {c['random']:.1%} (regret {100 * c['regret']:.1f}, "
+        f"{c['states']} states). With the paper's planner it made {regrasps:.2f} regrasps an "
+        f"episode; it chose {chosen[1]} lifts ({chosen[0]} held), the regrasp limit forced "
+        f"{forced[1]} ({forced[0]} held).",
+    ]
+
+
 def min_force_block(folder: Path) -> list[str]:
     result, config = _json(folder / "min_force.json"), _json(folder / "config.json")
     parts = []
@@ -282,6 +336,8 @@ def render(folder: str | Path) -> str:
         raise RegraspError(f"{folder}: no such results folder")
     if (folder / "recipe.json").is_file():
         lines = recipe_block(folder)
+    elif (folder / "teacher" / "metrics.json").is_file():
+        lines = ceiling_block(folder)
     elif (folder / "min_force.json").is_file():
         lines = min_force_block(folder)
     elif any(folder.glob("*_minus_*.json")):

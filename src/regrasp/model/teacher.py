@@ -6,7 +6,8 @@ and scores any action of any stored state without simulating it. Its input is
 ``teacher_features``: the object relative to where the regrasp puts the fingers, in the
 gripper's frame, with the forces and the object's mass and friction. Its model is an
 ensemble of regression trees (gradient boosting, ``regrasp.train.teacher``) kept as plain
-arrays, so a checkpoint holds tensors only and scoring needs numpy alone.
+arrays, so a checkpoint holds tensors only; scikit-learn's compiled tree predictors score
+them (``TreeTeacher.raw``).
 """
 
 from __future__ import annotations

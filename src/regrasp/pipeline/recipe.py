@@ -68,6 +68,10 @@ RECIPE_SCALES = {
     # a fifth of the labelled regrasps, one round: 13.5 min on an AVX2 EPYC
     # (docs/experiment_log.md, "A demo scale of the recipe")
     "demo": RecipeScale("demo", 160, 48, 1, 400, 1000),
+    # the teacher-student recipe: the full scale's first collection (600 states), no
+    # on-policy round, the paper's network and the student each 3,000 iterations on it
+    # (docs/model.md, "The learnable ceiling")
+    "student": RecipeScale("student", 600, 160, 0, 3000, 3000),
 }
 
 

@@ -90,7 +90,7 @@ def _add_teacher_options(p) -> None:
         "--teacher-weight",
         type=float,
         default=None,
-        help="with --teacher: the teacher term's weight in the loss (1.0)",
+        help="with --teacher: the teacher term's weight in the loss (3.0)",
     )
 
 

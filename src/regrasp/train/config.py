@@ -69,10 +69,11 @@ class TrainConfig:
     # A student (train.student): besides each example's own label, ``teacher_actions``
     # actions per state, drawn as the planner draws its candidates, each with the privileged
     # teacher's score (``teacher``: its checkpoint; schema-5 data) as a soft target, that
-    # loss weighted ``teacher_weight``. "": the paper's loss.
+    # loss weighted ``teacher_weight``. "": the paper's loss. 32 actions at weight 3: chosen
+    # by cross-validation on the training objects (docs/model.md, "The learnable ceiling").
     teacher: str = ""
     teacher_actions: int = 32
-    teacher_weight: float = 1.0
+    teacher_weight: float = 3.0
 
     @property
     def resampled(self) -> bool:

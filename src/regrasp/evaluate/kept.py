@@ -312,8 +312,24 @@ def ceiling_block(folder: Path) -> list[str]:
         f"{c['best']:.1%}, a random one {c['random']:.1%} (regret {100 * c['regret']:.1f}, "
         f"{c['states']} states). With the paper's planner it made {regrasps:.2f} regrasps an "
         f"episode; it chose {chosen[1]} lifts ({chosen[0]} held), the regrasp limit forced "
-        f"{forced[1]} ({forced[0]} held).",
+        f"{forced[1]} ({forced[0]} held).{_replay(folder)}",
     ]
+
+
+def _replay(folder: Path) -> str:
+    """The teacher's counterfactual replay (``oracle/oracle.json``), or nothing."""
+    path = folder / "oracle" / "oracle.json"
+    if not path.is_file():
+        return ""
+    sets = _json(path)["sets"]
+    k = _json(folder / "oracle" / "oracle_config.json")["config"]["actions"]
+    parts = [
+        f"{_label(Path(name).stem)} first choice {v['policy_choice']:.1%}, best of {k} "
+        f"{v['best_of_k']:.1%}, regret {100 * v['regret']:.1f}, ranking AUC "
+        f"{v['ranking_auc']:.3f}"
+        for name, v in sets.items()
+    ]
+    return " Its counterfactual replay, one start an object: " + "; ".join(parts) + "."
 
 
 def min_force_block(folder: Path) -> list[str]:

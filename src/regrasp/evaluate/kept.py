@@ -57,6 +57,16 @@ RECIPE_COLUMNS = (
 )
 
 
+# The paired differences a recipe's Table 2 states below it, when kept: (A, B, words)
+PAIR_LINES = (
+    ("recommended", "cylinder", "The recommended recipe minus the cylinder"),
+    ("student", "cylinder", "The student minus the cylinder"),
+    ("student", "recipe", "The student minus the paper's network on the same data"),
+    ("student", "vision", "The student minus vision"),
+    ("ceiling", "cylinder", "The teacher (the ceiling) minus the cylinder"),
+)
+
+
 def _is_kept(path: Path, run: Path) -> bool:
     rel = path.relative_to(run)
     if any(part.startswith(LEFT_BEHIND) for part in rel.parts[:-1]):
@@ -165,16 +175,14 @@ def recipe_table2(folder: Path) -> list[str]:
         lines.append(
             f"| {_label(s)} | " + " | ".join(cells) + f" | {_difference(d)} | {_paper(s)} |"
         )
-    others = [
-        f"{_label(s)} {_difference(_json(path))}"
-        for s in sets
-        if (path := folder / "table2" / f"recommended_minus_cylinder_{s}.json").is_file()
-    ]
-    if others:
-        lines += [
-            "",
-            "The recommended recipe minus the cylinder, paired: " + "; ".join(others) + ".",
+    for a, b, said in PAIR_LINES:
+        others = [
+            f"{_label(s)} {_difference(_json(path))}"
+            for s in sets
+            if (path := folder / "table2" / f"{a}_minus_{b}_{s}.json").is_file()
         ]
+        if others:
+            lines += ["", f"{said}, paired: " + "; ".join(others) + "."]
     n_objects = _json(folder / "table2" / "cylinder" / sets[0] / "metrics.json")["per_object"]
     head = (
         f"Grasp success, the set average of {len(n_objects)} objects at {grasps} grasps "
@@ -190,6 +198,12 @@ def recipe_table1(folder: Path) -> list[str]:
     rows = (
         ("tactile + vision (+ action)", last, "tactile_vision"),
         ("vision (+ action)", "vision", "vision"),
+        (
+            "student: tactile + vision (+ action), taught by the teacher",
+            "student",
+            "tactile_vision",
+        ),
+        ("teacher: the simulator's state (+ action)", "teacher", None),
     )
     lines = [
         "| model | accuracy (chance) | ROC-AUC | within-state AUC | paper (real robot) |",
@@ -200,9 +214,12 @@ def recipe_table1(folder: Path) -> list[str]:
         if not path.is_file():
             continue
         m = _json(path)
+        ours = f"| {label} | {m['val_accuracy']:.1%} ({m['chance']:.1%}) | {m['val_auc']:.3f} | "
+        if paper is None:
+            lines.append(ours + f"{m['val_within_state_auc']:.3f} | - |")
+            continue
         lines.append(
-            f"| {label} | {m['val_accuracy']:.1%} ({m['chance']:.1%}) | {m['val_auc']:.3f} | "
-            f"{m['val_within_state_auc']:.3f} | {PAPER_TABLE1[paper][0]:.2f}% "
+            ours + f"{m['val_within_state_auc']:.3f} | {PAPER_TABLE1[paper][0]:.2f}% "
             f"(chance {PAPER_TABLE1['chance'][0]:.2f}%) |"
         )
     folds = meta["scale"]["folds"]

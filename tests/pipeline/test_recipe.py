@@ -46,7 +46,7 @@ def built(tmp_path_factory):
 
 def test_the_stages_run_in_order_on_all_the_data_so_far(built):
     out, model = built
-    assert model == out / "models" / "r1" and (model / "checkpoint.pt").is_file()
+    assert model == out / "models" / "student" and (model / "checkpoint.pt").is_file()
     first, second = (read_collection(out / f"data_r{r}")["collect_config"] for r in (0, 1))
     assert first["branches"] == second["branches"] == 2
     assert first["seed"] == 11 and second["seed"] == 12 and first.get("on_policy") is None
@@ -67,7 +67,7 @@ def test_the_stages_run_in_order_on_all_the_data_so_far(built):
     taught = json.loads((student / "config.json").read_text())["train"]
     assert taught["teacher"] == str(teacher) and taught["iterations"] == 3
     summary = (out / SUMMARY_FILE).read_text()
-    assert "models/r1" in summary and "in all" in summary
+    assert "models/r1" in summary and "models/student" in summary and "in all" in summary
 
 
 def test_a_rerun_keeps_every_stage_and_another_scale_or_world_is_refused(built):
@@ -100,7 +100,7 @@ def test_the_measurement_pairs_the_model_with_vision_and_the_cylinder(built, cap
         assert config["recipe"] == recipe and config["policy_config"] is not None
     assert json.loads((out / "table2" / "recipe" / stem / "config.json").read_text())[
         "checkpoint"
-    ] == str(model)
+    ] == str(out / "models" / "r1")
     d = json.loads((out / "table2" / f"recipe_minus_cylinder_{stem}.json").read_text())
     assert d["placements"] == 6 and d["unpaired_episodes"] == 0
     capsys.readouterr()
@@ -116,5 +116,5 @@ def test_the_measurement_pairs_the_model_with_vision_and_the_cylinder(built, cap
     student = json.loads((out / "oracle_student" / "oracle_config.json").read_text())["config"]
     assert student["checkpoint"] == str(out / "models" / "student")
     saved = json.loads((out / "oracle" / "oracle_config.json").read_text())["config"]
-    assert saved["checkpoint"] == str(model) and saved["actions"] == 3
+    assert saved["checkpoint"] == str(out / "models" / "r1") and saved["actions"] == 3
     assert saved["world"] == "realistic"

@@ -25,7 +25,12 @@ from pathlib import Path
 
 from regrasp import fileio
 from regrasp.errors import ConfigError, check_count
-from regrasp.pipeline.ceiling import STUDENT_ORACLE, build_teacher_and_student
+from regrasp.pipeline.ceiling import (
+    STUDENT_MODEL,
+    STUDENT_ORACLE,
+    TEACHER_MODEL,
+    build_teacher_and_student,
+)
 from regrasp.pipeline.layout import DONE_FILE
 from regrasp.pipeline.stages import Stages
 from regrasp.sim.config import SimConfig
@@ -213,14 +218,19 @@ class Recipe:
         lines = [
             f"# The recipe at scale {self.s.name!r} ({self.sim.open_loop.world} world)",
             "",
-            "| model | data | validation accuracy (chance) | AUC |",
-            "|---|---|---|---|",
+            "| model | data | validation accuracy (chance) | AUC | within-state AUC |",
+            "|---|---|---|---|---|",
         ]
-        for r in range(self.s.rounds + 1):
-            m = json.loads((self.model(r) / "metrics.json").read_text())
+        last = f"data_r0..r{self.s.rounds}"
+        models = [(self.model(r), f"data_r0..r{r}") for r in range(self.s.rounds + 1)]
+        models += [(self.out / "models" / n, last) for n in (TEACHER_MODEL, STUDENT_MODEL)]
+        for folder, data in models:
+            if not (folder / "metrics.json").is_file():
+                continue
+            m = json.loads((folder / "metrics.json").read_text())
             lines.append(
-                f"| models/r{r} | data_r0..r{r} | {m['val_accuracy']:.1%} ({m['chance']:.1%}) "
-                f"| {m['val_auc']:.3f} |"
+                f"| models/{folder.name} | {data} | {m['val_accuracy']:.1%} ({m['chance']:.1%}) "
+                f"| {m['val_auc']:.3f} | {m['val_within_state_auc']:.3f} |"
             )
         total = sum(times.values())
         lines += [
@@ -229,7 +239,8 @@ class Recipe:
             + ", ".join(f"{k} {v / 60:.1f}" for k, v in times.items())
             + f"; in all {total / 60:.1f} min.",
             "",
-            f"The recipe's model: `{self.model(self.s.rounds)}`.",
+            f"The paper's network on all the data: `{self.model(self.s.rounds)}`; its student "
+            f"(the recipe's model): `{self.out / 'models' / STUDENT_MODEL}`.",
         ]
         return "\n".join(lines) + "\n"
 
@@ -245,7 +256,8 @@ def run_recipe(
 ) -> Path:
     """Build (or continue) the recipe in ``out`` in the world ``sim`` (default: the default
     world); with ``grasps``, measure it too (``table2.md``: Table 2 on ``sets``, default
-    ``TABLE2_SETS``, at ``grasps`` per object). Returns the recipe's model folder."""
+    ``TABLE2_SETS``, at ``grasps`` per object). Returns the recipe's model folder: the
+    student."""
     from regrasp.pipeline.measure import Table2
 
     scale = recipe_scale(scale)
@@ -262,7 +274,7 @@ def run_recipe(
         table2.oracle()
         table2.oracle(student, STUDENT_ORACLE)
         fileio.write_text(Path(out) / TABLE2_FILE, table2.summary())
-    return recipe.model(scale.rounds)
+    return student
 
 
 def table2_sets() -> tuple[str, ...]:

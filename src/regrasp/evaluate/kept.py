@@ -158,7 +158,7 @@ def recipe_table2(folder: Path) -> list[str]:
     """Table 2 of a kept recipe measurement: one row per object set."""
     columns = [(c, h) for c, h in RECIPE_COLUMNS if (folder / "table2" / c).is_dir()]
     sets = sorted(p.name for p in (folder / "table2" / "cylinder").iterdir() if p.is_dir())
-    sets.sort(key=lambda s: ("easy", "hard").index(s) if s in ("easy", "hard") else 2)
+    sets.sort(key=_set_order)
     grasps = None
     lines = [
         "| objects | " + " | ".join(h for _, h in columns) + " | paper's planner minus the "
@@ -227,35 +227,42 @@ def recipe_table1(folder: Path) -> list[str]:
     return [head, "", *lines]
 
 
-def recipe_block(folder: Path) -> list[str]:
-    meta = _json(folder / "recipe.json")
-    build_s = sum(
-        v["seconds"] for k, v in meta["stages"].items() if k.startswith(("collect_r", "train_r"))
-    )
-    oracle = (
-        _json(folder / "oracle" / "oracle.json")["sets"] if (folder / "oracle").is_dir() else {}
-    )
-    replay = "; ".join(
+def _replay_of(folder: Path, name: str) -> str:
+    path = folder / name / "oracle.json"
+    if not path.is_file():
+        return "not run"
+    return "; ".join(
         f"{_label(Path(k).stem)}: first choice {v['policy_choice']:.1%}, best of the replayed "
         f"{v['best_of_k']:.1%}, regret {100 * v['regret']:.1f}"
-        for k, v in oracle.items()
+        for k, v in _json(path)["sets"].items()
     )
+
+
+def recipe_block(folder: Path) -> list[str]:
+    meta = _json(folder / "recipe.json")
+    stages = meta["stages"]
+    built = ("collect_r", "train_r", "train_teacher", "train_student")  # not the measurement's
+    build_s = sum(v["seconds"] for k, v in stages.items() if k.startswith(built))
+    which = "collection and training" if "collect_r0" in stages else "training"
     scale, world = meta["scale"]["name"], meta["open_loop"]["world"]
     lifts = [
         _json(p)["overall"] for p in sorted((folder / "table2" / "recipe").glob("*/metrics.json"))
     ]
     chosen = sum(m["lifts_chosen_held"] for m in lifts), sum(m["lifts_chosen"] for m in lifts)
     forced = sum(m["lifts_forced_held"] for m in lifts), sum(m["lifts_forced"] for m in lifts)
+    who, oracle = "its model", "oracle"
+    if (folder / "oracle_student").is_dir():
+        who, oracle = "the student", "oracle_student"
+    replay = f"Counterfactual replay of {who}, one start an object: {_replay_of(folder, oracle)}."
     lines = [
         *recipe_table2(folder),
         "",
         *recipe_table1(folder),
         "",
-        f"The recipe at scale `{scale}` in the {world} world; its collection and training "
+        f"The recipe at scale `{scale}` in the {world} world; its {which} "
         f"stages recorded {build_s / 60:.1f} min of wall time. The paper's planner lifted "
         f"{chosen[1]} grasps it chose ({chosen[0]} held) and {forced[1]} the regrasp limit "
-        f"forced ({forced[0]} held). Counterfactual replay of its model, one start an "
-        f"object: {replay or 'not run'}.",
+        f"forced ({forced[0]} held). {replay}",
     ]
     return lines
 
@@ -268,7 +275,7 @@ def comparison_block(folder: Path) -> list[str]:
         a, rest = path.stem.split("_minus_", 1)
         b, _, set_name = rest.rpartition("_")
         rows.append((a, b, set_name, _json(path)))
-    rows.sort(key=lambda r: ("easy", "hard").index(r[2]) if r[2] in ("easy", "hard") else 2)
+    rows.sort(key=lambda r: _set_order(r[2]))
     same = len({(a, b) for a, b, _, _ in rows}) == 1
     a0, b0 = (rows[0][0], rows[0][1]) if same else ("A", "B")
     lines = [f"| objects | {a0} | {b0} | {a0} minus {b0} [paired 95%] |", "|---|---|---|---|"]
@@ -287,8 +294,7 @@ def _set_order(name: str) -> int:
 
 def ceiling_block(folder: Path) -> list[str]:
     """The learnable ceiling: the teacher (``teacher/metrics.json``) with the paper's planner
-    against the cylinder, paired, in each world it was measured in (``WORLD/teacher/SET``,
-    ``WORLD/cylinder/SET``, ``WORLD/ceiling_minus_cylinder_SET.json``)."""
+    against the cylinder, paired, per world (``WORLD/teacher|cylinder/SET``, ``WORLD/*_minus*``)."""
     worlds = [w for w in ("realistic", "ideal") if (folder / w / "cylinder").is_dir()]
     sets = sorted(
         {p.parent.name for p in (folder / worlds[0] / "cylinder").glob("*/metrics.json")},

@@ -233,7 +233,7 @@ def _replay_of(folder: Path, name: str) -> str:
         return "not run"
     return "; ".join(
         f"{_label(Path(k).stem)}: first choice {v['policy_choice']:.1%}, best of the replayed "
-        f"{v['best_of_k']:.1%}, regret {100 * v['regret']:.1f}"
+        f"{v['best_of_k']:.1%}, regret {100 * v['regret']:.1f}, ranking AUC {v['ranking_auc']:.3f}"
         for k, v in _json(path)["sets"].items()
     )
 
@@ -245,14 +245,13 @@ def recipe_block(folder: Path) -> list[str]:
     build_s = sum(v["seconds"] for k, v in stages.items() if k.startswith(built))
     which = "collection and training" if "collect_r0" in stages else "training"
     scale, world = meta["scale"]["name"], meta["open_loop"]["world"]
-    lifts = [
-        _json(p)["overall"] for p in sorted((folder / "table2" / "recipe").glob("*/metrics.json"))
-    ]
+    lifter = "student" if (folder / "table2" / "student").is_dir() else "recipe"
+    runs = sorted((folder / "table2" / lifter).glob("*/metrics.json"))
+    lifts = [_json(p)["overall"] for p in runs]
     chosen = sum(m["lifts_chosen_held"] for m in lifts), sum(m["lifts_chosen"] for m in lifts)
     forced = sum(m["lifts_forced_held"] for m in lifts), sum(m["lifts_forced"] for m in lifts)
-    who, oracle = "its model", "oracle"
-    if (folder / "oracle_student").is_dir():
-        who, oracle = "the student", "oracle_student"
+    taught = (folder / "oracle_student").is_dir()
+    who, oracle = ("the student", "oracle_student") if taught else ("its model", "oracle")
     replay = f"Counterfactual replay of {who}, one start an object: {_replay_of(folder, oracle)}."
     lines = [
         *recipe_table2(folder),
@@ -260,7 +259,8 @@ def recipe_block(folder: Path) -> list[str]:
         *recipe_table1(folder),
         "",
         f"The recipe at scale `{scale}` in the {world} world; its {which} "
-        f"stages recorded {build_s / 60:.1f} min of wall time. The paper's planner lifted "
+        f"stages recorded {build_s / 60:.1f} min of wall time. "
+        f"{'The student with the' if lifter == 'student' else 'The'} paper's planner lifted "
         f"{chosen[1]} grasps it chose ({chosen[0]} held) and {forced[1]} the regrasp limit "
         f"forced ({forced[0]} held). {replay}",
     ]

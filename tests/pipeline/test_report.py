@@ -82,3 +82,18 @@ def test_the_headline_says_win_lose_level_or_too_few():
     nan = float("nan")
     d = {"difference": -1.0, "low": nan, "high": nan, "placements": 1}
     assert _verdict("easy", d) == "cannot be compared on easy (1 paired placements)"
+
+
+def test_the_headline_says_how_far_the_kept_student_is_from_the_cylinder_plus_10():
+    from regrasp.evaluate.kept import KEPT_ROOT
+    from regrasp.pipeline.headline import student_line
+
+    path = KEPT_ROOT / "student" / "table2" / "student_minus_cylinder_hard.json"
+    if not path.is_file():  # an installed package keeps no results
+        assert student_line() == ""
+        return
+    d = json.loads(path.read_text())
+    line = student_line()
+    assert f"{d['success_a']:.1%} on hard against the cylinder's {d['success_b']:.1%}" in line
+    short = 10.0 - 100 * d["difference"]
+    assert (f"{short:.1f} points short" in line) == (short > 0)

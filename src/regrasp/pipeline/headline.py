@@ -45,6 +45,28 @@ def _recorded() -> tuple[dict, str]:
     return recorded_rates(folder), f"docs/results/{FULL_RECIPE} (`regrasp recipe --scale full`)"
 
 
+def student_line() -> str:
+    """The kept student recipe on hard against the cylinder and the +10 the student is meant
+    to clear (docs/results/student), or nothing in a checkout without it."""
+    from regrasp.evaluate.kept import KEPT_ROOT
+
+    folder = KEPT_ROOT / "student" / "table2"
+    path = folder / "student_minus_cylinder_hard.json"
+    if not path.is_file():
+        return ""
+    d = json.loads(path.read_text())
+    ceiling = json.loads((folder / "ceiling_minus_cylinder_hard.json").read_text())
+    short = 10.0 - 100 * d["difference"]
+    return (
+        "This run trains no student (the demo's time); the kept student recipe (docs/results/"
+        f"student, `regrasp recipe --scale student`) holds {d['success_a']:.1%} on hard "
+        f"against the cylinder's {d['success_b']:.1%}, {100 * d['difference']:+.1f} "
+        f"[{100 * d['low']:+.1f}, {100 * d['high']:+.1f}] paired: "
+        + (f"{short:.1f} points short of the cylinder + 10" if short > 0 else "clearing the cylinder + 10")
+        + f"; its teacher (the ceiling) {100 * ceiling['difference']:+.1f}."
+    )
+
+
 def headline_section(run: Path) -> list[str]:
     """Empty where the run has no tactile+vision and cylinder evaluation of a set."""
     from regrasp.errors import RegraspError
@@ -97,7 +119,7 @@ def headline_section(run: Path) -> list[str]:
         "At this run's scale the paper's planner (random search, lift at p > 0.9) with the "
         "tactile+vision model, against the cylinder baseline, " + "; it ".join(verdicts) + ". "
         f"The full recipe's figures: {source}, 20 grasps per object on every easy and hard "
-        "object.",
+        "object. " + student_line(),
         "",
     ]
     return lines

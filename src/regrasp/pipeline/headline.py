@@ -62,7 +62,7 @@ def student_line() -> str:
         f"student, `regrasp recipe --scale student`) holds {d['success_a']:.1%} on hard "
         f"against the cylinder's {d['success_b']:.1%}, {100 * d['difference']:+.1f} "
         f"[{100 * d['low']:+.1f}, {100 * d['high']:+.1f}] paired: "
-        + (f"{short:.1f} points short of the cylinder + 10" if short > 0 else "clearing the cylinder + 10")
+        + (f"{short:.1f} points short of the cylinder + 10" if short > 0 else "at least +10")
         + f"; its teacher (the ceiling) {100 * ceiling['difference']:+.1f}."
     )
 

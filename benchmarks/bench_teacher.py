@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 import numpy as np
 from sklearn.ensemble import HistGradientBoostingClassifier
 
 from regrasp.model.teacher import FEATURE_NAMES, TeacherConfig, TreeTeacher, teacher_features
+from regrasp.plan.bench import median_s
 from regrasp.sim.config import PAPER_FORCE_SWEEP, PAPER_RANDOM_CANDIDATES, ActionRanges
 
 BOX = np.array([0.03, 0.04, 0.06, 0.3, 0.8, 0.0, 0.0, 0.0, 0.0])
@@ -40,15 +39,6 @@ def synthetic(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]
     com_x, force = (x[:, FEATURE_NAMES.index(k)] for k in ("com_x_m", "force_after_n"))
     held = (np.abs(com_x) < 0.005 + rng.uniform(0, 0.01, n)) & (force > rng.uniform(4, 25, n))
     return x, held.astype(int)
-
-
-def median_s(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -17,7 +17,8 @@ from regrasp.plan.actions import action_vectors, sample_candidates
 from regrasp.plan.scoring import FastScorer, naive_probabilities
 
 
-def _median_s(fn, repeats: int) -> float:
+def median_s(fn, repeats: int) -> float:
+    """Median seconds of ``repeats`` calls of ``fn``, after one warm-up call."""
     fn()
     times = []
     for _ in range(repeats):
@@ -30,7 +31,7 @@ def _median_s(fn, repeats: int) -> float:
 def matmul_gflops(dtype: torch.dtype = torch.float32, repeats: int = 5) -> float:
     """This machine's rate on the planner's shape: (5000 x 1024) @ (1024 x 1024)."""
     a, b = torch.randn(5000, 1024).to(dtype), torch.randn(1024, 1024).to(dtype)
-    return 2 * 5000 * 1024 * 1024 / _median_s(lambda: a @ b, repeats) / 1e9
+    return 2 * 5000 * 1024 * 1024 / median_s(lambda: a @ b, repeats) / 1e9
 
 
 def _flops(fn) -> int:
@@ -64,16 +65,16 @@ def plan_bench(
     scorers = {p: FastScorer(model, precision=p) for p in ("fp32", "bf16")}
     fast_s, scoring_s = {}, {}
     for p, scorer in scorers.items():
-        fast_s[p] = _median_s(lambda sc=scorer: sc.probabilities(state, vectors), repeats)
+        fast_s[p] = median_s(lambda sc=scorer: sc.probabilities(state, vectors), repeats)
         encoded = scorer.encode(state)
-        scoring_s[p] = _median_s(lambda sc=scorer, e=encoded: sc.probabilities(e, vectors), repeats)
+        scoring_s[p] = median_s(lambda sc=scorer, e=encoded: sc.probabilities(e, vectors), repeats)
     fp32 = scorers["fp32"]
     flops = _flops(lambda: fp32.probabilities(state, vectors))
     encoded = fp32.encode(state)
     scoring_flops = _flops(lambda: fp32.probabilities(encoded, vectors))
     limit = naive_limit or (48 if preset == "paper" else candidates)
     k = min(limit, candidates)
-    naive_k_s = _median_s(lambda: naive_probabilities(model, state, vectors[:k]), 1)
+    naive_k_s = median_s(lambda: naive_probabilities(model, state, vectors[:k]), 1)
     naive_s = naive_k_s * candidates / k
     peak = {"fp32": matmul_gflops(torch.float32), "bf16": matmul_gflops(torch.bfloat16)}
     default = resolve_precision("auto")

@@ -10,6 +10,7 @@ from pathlib import Path
 from regrasp.pipeline.layout import RunLayout
 
 POLICIES = ("tactile_vision", "vision", "cylinder")
+STUDENT_TARGET_POINTS = 10  # the student's target on hard: the cylinder + 10 points, paired
 
 
 def _set_average(folder: Path) -> float | None:
@@ -56,7 +57,7 @@ def student_line() -> str:
         return ""
     d = json.loads(path.read_text())
     ceiling = json.loads((folder / "ceiling_minus_cylinder_hard.json").read_text())
-    short = 10.0 - 100 * d["difference"]
+    short = STUDENT_TARGET_POINTS - 100 * d["difference"]
     return (
         "This run trains no student (the demo's time); the kept student recipe (docs/results/"
         f"student, `regrasp recipe --scale student`) holds {d['success_a']:.1%} on hard "

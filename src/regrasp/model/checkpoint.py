@@ -85,11 +85,7 @@ def save_checkpoint(
         "extra": json.dumps(extra or {}),
         "sim_config": json.dumps(sim_config),
     }
-    # Serialised in memory, written by plain file I/O: a full disk is an OSError (ENOSPC)
-    # naming the file, where torch.save's own writer says "basic_ios::clear: iostream error".
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
+    _write(path, payload)
 
 
 def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = None) -> None:
@@ -116,6 +112,37 @@ def save_ensemble(path: Path, member_paths: list[Path], extra: dict | None = Non
         "extra": json.dumps({**(extra or {}), "members": [str(p) for p in member_paths]}),
         "sim_config": json.dumps(first["sim_config"]),
     }
+    _write(path, payload)
+
+
+def save_teacher(path: Path, model: TreeTeacher, cfg: teacher.TeacherConfig, **meta) -> None:
+    """A privileged teacher's checkpoint (``model.teacher``), in the same format: its trees'
+    arrays as the model, checksummed. ``meta`` gives ``dataset`` (the data's fingerprint),
+    ``sim_config``, ``schema_version`` and ``extra``."""
+    state = model.state()
+    payload = {
+        "checkpoint_version": CHECKPOINT_VERSION,
+        "schema_version": int(meta["schema_version"]),
+        "variant": teacher.VARIANT,
+        "preset": teacher.PRESET,
+        "model_config": json.dumps(cfg.to_dict()),
+        "train_config": json.dumps({"features": list(teacher.FEATURE_NAMES)}),
+        "dataset_fingerprint": meta["dataset"],
+        "iteration": len(model.roots),
+        "model": state,
+        DIGESTS: [tensor_digests(state)],
+        "optimizer": {},
+        "scheduler": {},
+        "extra": json.dumps(meta.get("extra") or {}),
+        "sim_config": json.dumps(meta.get("sim_config")),
+    }
+    _write(path, payload)
+
+
+def _write(path: Path, payload: dict) -> None:
+    """Write a checkpoint's payload atomically (temporary file, then rename). Serialised in
+    memory, written by plain file I/O: a full disk is an OSError (ENOSPC) naming the file,
+    where torch.save's own writer says "basic_ios::clear: iostream error"."""
     buffer = io.BytesIO()
     torch.save(payload, buffer)
     fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))

@@ -242,41 +242,6 @@ class TreeTeacher:
         return cls(arrays, state["roots"].numpy(), float(state["baseline"]))
 
 
-def save_teacher(path, teacher: TreeTeacher, cfg: TeacherConfig, **meta) -> None:
-    """A teacher checkpoint, in the network's checkpoint format (``model.checkpoint``:
-    tensors, numbers and strings; checksummed): ``meta`` gives ``dataset`` (the data's
-    fingerprint), ``sim_config``, ``schema_version`` and ``extra``."""
-    import io
-    import json
-    from pathlib import Path
-
-    import torch
-
-    from regrasp import fileio
-    from regrasp.model.checkpoint import CHECKPOINT_VERSION, DIGESTS, tensor_digests
-
-    state = teacher.state()
-    payload = {
-        "checkpoint_version": CHECKPOINT_VERSION,
-        "schema_version": int(meta["schema_version"]),
-        "variant": VARIANT,
-        "preset": PRESET,
-        "model_config": json.dumps(cfg.to_dict()),
-        "train_config": json.dumps({"features": list(FEATURE_NAMES)}),
-        "dataset_fingerprint": meta["dataset"],
-        "iteration": len(teacher.roots),
-        "model": state,
-        DIGESTS: [tensor_digests(state)],
-        "optimizer": {},
-        "scheduler": {},
-        "extra": json.dumps(meta.get("extra") or {}),
-        "sim_config": json.dumps(meta.get("sim_config")),
-    }
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    fileio.replace_atomically(path, lambda tmp: Path(tmp).write_bytes(buffer.getbuffer()))
-
-
 def _max_depth(a: dict[str, np.ndarray], roots: np.ndarray) -> int:
     """The deepest leaf's depth over all trees (the traversal's step count)."""
     depth, frontier = 0, roots

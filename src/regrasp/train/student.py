@@ -38,7 +38,6 @@ class TeacherTargets:
     def __init__(self, cfg, roots: list[Path], sim_config: dict | None):
         ckpt = load_checkpoint(cfg.teacher, variant=VARIANT)
         self.teacher: TreeTeacher = model_from_checkpoint(ckpt)
-        self.path = ckpt["path"]
         self.m, self.weight, self.seed = cfg.teacher_actions, cfg.teacher_weight, cfg.draw_seed
         self.props = {n: object_properties(o) for n, o in data_objects(roots).items()}
         self.sim = SimConfig.from_dict(sim_config) if sim_config else SimConfig()

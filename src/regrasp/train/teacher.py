@@ -24,8 +24,8 @@ from regrasp.data.schema import SCHEMA_VERSION
 from regrasp.data.shards import COLLECTION_FILE, DatasetError, dataset_fingerprint, read_collection
 from regrasp.data.splits import split_rows
 from regrasp.errors import ConfigError
-from regrasp.model.checkpoint import CHECKPOINT_FILE
-from regrasp.model.teacher import TeacherConfig, TreeTeacher, save_teacher, teacher_features
+from regrasp.model.checkpoint import CHECKPOINT_FILE, save_teacher
+from regrasp.model.teacher import TeacherConfig, TreeTeacher, teacher_features
 from regrasp.sim.objects import BUILTIN_SETS, ObjectSpec, load_object_set
 from regrasp.sim.privileged import object_properties
 from regrasp.train.config import TrainConfig

@@ -13,6 +13,12 @@ from regrasp.train.config import ENSEMBLE_SAMPLES
 
 MAX_MEMBERS = 64  # an ensemble's members, all in one checkpoint and scored together
 
+PRESET_HELP = (
+    "paper: three ResNet-50s (a GPU); cpu: a small CNN from scratch (two cores); lite0: "
+    "EfficientNet-Lite0's ImageNet features, shipped with its package, fixed; lite0_tuned: "
+    "the same, fine-tuned; tiny: tests"
+)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("train", help="train the visuo-tactile outcome model")
@@ -24,7 +30,7 @@ def add_parser(sub) -> None:
     )
     help_ = f"the network's inputs; {TEACHER}: the teacher, trees on the simulator's state"
     p.add_argument("--variant", default="tactile_vision", choices=[*VARIANTS, TEACHER], help=help_)
-    p.add_argument("--preset", default="cpu", choices=list(PRESETS))
+    p.add_argument("--preset", default="cpu", choices=list(PRESETS), help=PRESET_HELP)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--iterations", type=int, default=None, help="default: the preset's")
     p.add_argument("--folds", type=int, default=None, help="K-fold split by object ...")

@@ -6,7 +6,9 @@ from dataclasses import asdict, dataclass, replace
 
 from regrasp.errors import ConfigError
 
-BACKBONES = ("resnet50", "resnet18", "small_cnn")
+# efficientnet_lite0: ImageNet weights shipped in an installed package (model.pretrained).
+LITE0 = "efficientnet_lite0"
+BACKBONES = ("resnet50", "resnet18", "small_cnn", LITE0)
 POOLS = ("avg", "avg_keypoints")
 # Arithmetic precision of the network: the planner's scoring (plan.scoring.FastScorer) and
 # training (train.loop, bfloat16 autocast with float32 weights, loss and calibration).
@@ -47,6 +49,9 @@ class ModelConfig:
     # the paper's) adds where each map is strongest (network.MeanAndKeypoints).
     pool: str = "avg"
     small_cnn_width: int = 32  # channels of the first small_cnn layer (doubling per layer)
+    # Not the paper's (it fine-tunes): the image stacks keep the weights they start from (an
+    # efficientnet_lite0's ImageNet ones), in evaluation mode; only the MLPs learn.
+    frozen_backbone: bool = False
     use_vision: bool = True
     use_tactile: bool = True
     use_action: bool = True
@@ -69,6 +74,10 @@ class ModelConfig:
             )
         if self.pool not in POOLS:
             raise ConfigError("pool", f"must be one of {POOLS}, got {self.pool!r}")
+        if self.frozen_backbone and self.backbone != LITE0:
+            raise ConfigError(
+                "frozen_backbone", f"needs pretrained stacks ({LITE0}), not {self.backbone}"
+            )
         if self.fusion_layers < 1:
             raise ConfigError("fusion_layers", f"must be >= 1, got {self.fusion_layers}")
         if not (self.use_vision or self.use_tactile):
@@ -95,6 +104,22 @@ PRESETS: dict[str, ModelConfig] = {
         action_hidden=256,
         fusion_hidden=256,
         small_cnn_width=32,
+    ),
+    # ImageNet features that ship in an installed package (model.pretrained): EfficientNet-
+    # Lite0's stacks, fixed, on whole images at 112 pixels; only the MLPs learn. Without
+    # random crops each image's features are the same every time, so they are computed once
+    # (Lite0Features's memo). docs/model.md, "Pretrained features": against the cpu preset.
+    "lite0": ModelConfig(
+        backbone=LITE0,
+        resize_px=112,
+        crop_px=112,
+        action_hidden=256,
+        fusion_hidden=256,
+        frozen_backbone=True,
+    ),
+    # The same stacks fine-tuned, as the paper fine-tunes its ImageNet ResNet-50s.
+    "lite0_tuned": ModelConfig(
+        backbone=LITE0, resize_px=128, crop_px=112, action_hidden=256, fusion_hidden=256
     ),
     # Unit tests.
     "tiny": ModelConfig(

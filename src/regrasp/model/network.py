@@ -21,7 +21,14 @@ from torch import nn
 from regrasp import fields
 from regrasp.data.dataset import POSE_COLUMNS, TARGET_FORCE_COLUMN
 from regrasp.errors import ConfigError, RegraspError
-from regrasp.model.config import ModelConfig
+from regrasp.model.config import LITE0, ModelConfig
+from regrasp.model.pretrained import (
+    LITE0_CHANNELS,
+    LITE0_MEAN,
+    LITE0_STD,
+    Lite0Features,
+    load_lite0,
+)
 from regrasp.model.safe_load import load_tensors
 from regrasp.model.symmetry import canonical_action_vectors, exchanged_sides
 
@@ -85,6 +92,8 @@ def backbone(cfg: ModelConfig) -> tuple[nn.Module, int]:
     if cfg.backbone == "small_cnn":
         net, channels = small_cnn(cfg.small_cnn_width, pool)
         return net, channels * per_channel
+    if cfg.backbone == LITE0:
+        return Lite0Features(pool, memo=cfg.frozen_backbone), LITE0_CHANNELS * per_channel
     net = getattr(torchvision.models, cfg.backbone)(weights=None)
     features = net.fc.in_features * per_channel
     net.avgpool, net.fc = pool, nn.Identity()
@@ -118,12 +127,30 @@ class VisuoTactileNet(nn.Module):
             deeper += [nn.Linear(cfg.fusion_hidden, cfg.fusion_hidden), nn.ReLU(inplace=True)]
         self.fuse_deeper = nn.Sequential(*deeper)
         self.head = nn.Linear(cfg.fusion_hidden, 1)
-        self.register_buffer("rgb_mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
-        self.register_buffer("rgb_std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+        mean, std = (
+            (LITE0_MEAN, LITE0_STD) if cfg.backbone == LITE0 else (IMAGENET_MEAN, IMAGENET_STD)
+        )
+        self.register_buffer("rgb_mean", torch.tensor(mean).view(1, 3, 1, 1))
+        self.register_buffer("rgb_std", torch.tensor(std).view(1, 3, 1, 1))
         self.register_buffer("tactile_std", torch.ones(1, 3, 1, 1))
         self.register_buffer("action_mean", torch.zeros(cfg.action_dim))
         self.register_buffer("action_std", torch.ones(cfg.action_dim))
         self.register_buffer("platt", torch.tensor([1.0, 0.0]))  # p = sigmoid(a * logit + b)
+        for stack in self.image_stacks():
+            stack.requires_grad_(not cfg.frozen_backbone)
+
+    def image_stacks(self) -> list[nn.Module]:
+        """The vision and tactile stacks this network has."""
+        return [getattr(self, n) for n in ("vision", "tactile") if hasattr(self, n)]
+
+    def train(self, mode: bool = True) -> VisuoTactileNet:
+        """As nn.Module's, but frozen stacks (``frozen_backbone``) stay in evaluation mode:
+        their batch-norm statistics and dropout are the pretrained network's."""
+        super().train(mode)
+        if self.cfg.frozen_backbone:
+            for stack in self.image_stacks():
+                stack.eval()
+        return self
 
     # ------------------------------------------------------------ inputs
     def _resized(self, x: torch.Tensor) -> torch.Tensor:
@@ -190,14 +217,15 @@ class VisuoTactileNet(nn.Module):
         """The state's share of the first fusion layer, (B, fusion_hidden): computed once per
         decision by a planner."""
         feats = []
-        if self.cfg.use_vision:
-            feats.append(self.vision(self._rgb(batch, generator)))
-        if self.cfg.use_tactile:
-            left, right = (self._tactile(batch, side, generator) for side in fields.SIDES)
-            left, right = self.tactile(torch.cat([left, right])).chunk(2)  # shared weights
-            if self.cfg.half_turn:
-                left, right = self._half_turned(batch, left, right)
-            feats += [left, right]
+        with torch.set_grad_enabled(torch.is_grad_enabled() and not self.cfg.frozen_backbone):
+            if self.cfg.use_vision:
+                feats.append(self.vision(self._rgb(batch, generator)))
+            if self.cfg.use_tactile:
+                left, right = (self._tactile(batch, side, generator) for side in fields.SIDES)
+                left, right = self.tactile(torch.cat([left, right])).chunk(2)  # shared weights
+                if self.cfg.half_turn:
+                    left, right = self._half_turned(batch, left, right)
+                feats += [left, right]
         return self.fuse_state(torch.cat(feats, dim=1))
 
     def _half_turned(self, batch: dict, left: torch.Tensor, right: torch.Tensor):
@@ -231,14 +259,26 @@ class VisuoTactileNet(nn.Module):
             self.train(was_training)
 
 
+def load_packaged_weights(model: VisuoTactileNet) -> list[str]:
+    """Give an efficientnet_lite0 network's image stacks the ImageNet weights its package
+    ships (model.pretrained); returns the stacks loaded (none for other backbones)."""
+    if model.cfg.backbone != LITE0:
+        return []
+    for stack in model.image_stacks():
+        load_lite0(stack)
+    return [n for n in ("vision", "tactile") if hasattr(model, n)]
+
+
 def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:
     """Initialise the image stacks from a torchvision state dict (e.g. ImageNet ResNet-50);
     returns the stacks loaded. Only safe tensors are read (weights_only=True)."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file (pretrained weights)")
-    if model.cfg.backbone == "small_cnn":
-        raise ConfigError("pretrained", "needs a ResNet preset (paper); this one uses small_cnn")
+    if model.cfg.backbone not in ("resnet50", "resnet18"):
+        raise ConfigError(
+            "pretrained", f"needs a ResNet preset (paper); this one uses {model.cfg.backbone}"
+        )
     state = load_tensors(path, "torch state dict")
     if not isinstance(state, dict):
         raise RegraspError(f"{path}: expected a state dict, got {type(state).__name__}")

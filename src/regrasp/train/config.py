@@ -123,6 +123,10 @@ TRAIN_PRESETS = {
     "paper": TrainConfig(),
     # 8 GiB: the paper's 19,350 examples decoded (280 KiB each) fit, training and validation.
     "cpu": TrainConfig(lr=1e-3, iterations=3000, cache_mib=8192),
+    # Fixed ImageNet stacks: only the MLPs learn, at the cpu preset's rate.
+    "lite0": TrainConfig(lr=1e-3, iterations=3000, cache_mib=8192),
+    # Fine-tuned ImageNet stacks, at the paper's rate for its fine-tuned ResNet-50s.
+    "lite0_tuned": TrainConfig(lr=1e-4, iterations=3000, cache_mib=8192),
     # Unit tests: one fixed thread, so runs compared bit for bit compute alike on any machine.
     "tiny": TrainConfig(
         lr=3e-3, iterations=60, num_workers=0, eval_every=20, checkpoint_every=20, threads=1

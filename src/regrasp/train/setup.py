@@ -25,7 +25,7 @@ from regrasp.model.checkpoint import (
     save_checkpoint,
 )
 from regrasp.model.config import ModelConfig, resolve_precision
-from regrasp.model.network import VisuoTactileNet, load_pretrained
+from regrasp.model.network import VisuoTactileNet, load_packaged_weights, load_pretrained
 from regrasp.train.config import TrainConfig
 
 
@@ -193,12 +193,13 @@ def build_run(
     if state is not None:
         model.load_state_dict(state["model"])
     else:
+        load_packaged_weights(model)  # an efficientnet_lite0's ImageNet stacks
         if pretrained:
             load_pretrained(model, pretrained)
         fit_normalization(model, splits["train"], cfg.draw_seed)
     model.to(device, memory_format=torch.channels_last)  # oneDNN's fast convolution layout
     net = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
-    opt = optimizer(cfg, net.parameters())
+    opt = optimizer(cfg, [p for p in net.parameters() if p.requires_grad])
     drop = max(1, round(cfg.lr_drop_at * cfg.iterations))
     sched = torch.optim.lr_scheduler.MultiStepLR(opt, [drop], gamma=cfg.lr_drop_factor)
     if state is not None:

@@ -7,8 +7,8 @@
 Model alone: synthetic uint8 batches of the dataset's shapes (128x128 front camera, 120x160
 GelSights), the tactile_vision variant, batch 16, the trainer's own step (`train_step`: fused
 Adam, channels-last), float32 and bfloat16 autocast alternating step by step; medians. The
-lite0 preset's fixed stacks forget their memo before every step and pass: every image is new,
-as in a run's first epoch (later epochs of a branched collection find most in the memo).
+lite0 preset's fixed stacks remember no image here (`remember_images(False)`): every image is
+new, as in a run's first epoch (later epochs of a branched collection find most in the memo).
 
 End to end: `regrasp train`'s `examples_per_s` (reading, decoding into the cache, augmentation,
 steps, validation every 500 iterations) for the cpu preset on DIR, or on 200 trials collected
@@ -65,18 +65,6 @@ def timed(fn, device: torch.device) -> float:
     return time.perf_counter() - t
 
 
-def forgetting(model: VisuoTactileNet, fn):
-    """``fn`` run after the model's fixed stacks (if any) forget the images they saw."""
-
-    def run():
-        for stack in model.image_stacks():
-            if getattr(stack, "memo", None) is not None:
-                stack.memo.clear()
-        return fn()
-
-    return run
-
-
 def bench(preset: str, device: torch.device, repeats: int) -> dict:
     """Training steps of both precisions alternating (one model each), then inference."""
     b16 = batch(16, device)
@@ -85,13 +73,14 @@ def bench(preset: str, device: torch.device, repeats: int) -> dict:
         torch.manual_seed(0)
         model = VisuoTactileNet(model_config(preset, "tactile_vision"))
         model.to(device, memory_format=torch.channels_last).train()
+        model.remember_images(False)  # every image new, as in a run's first epoch
         opt = optimizer(TrainConfig(), model.parameters())
         gen = torch.Generator().manual_seed(0)
 
         def step(m=model, o=opt, p=precision, g=gen):
             return train_step(m, o, b16, g, p, device)
 
-        steps[precision] = (model, forgetting(model, step))
+        steps[precision] = (model, step)
     times: dict[str, list[float]] = {p: [] for p in PRECISION_NAMES}
     for r in range(repeats + 1):  # the first round warms up
         for precision, (_, step) in steps.items():
@@ -100,11 +89,9 @@ def bench(preset: str, device: torch.device, repeats: int) -> dict:
                 times[precision].append(t)
     model = steps["fp32"][0].eval()
     with torch.no_grad():
-        batch16 = forgetting(model, lambda: model(b16))
-        infer_s = statistics.median(timed(batch16, device) for _ in range(repeats))
+        infer_s = statistics.median(timed(lambda: model(b16), device) for _ in range(repeats))
         b1 = batch(1, device)
-        single = forgetting(model, lambda: model(b1))
-        single_s = statistics.median(timed(single, device) for _ in range(repeats))
+        single_s = statistics.median(timed(lambda: model(b1), device) for _ in range(repeats))
     train_rate = {p: 16 / statistics.median(t) for p, t in times.items()}
     return {
         "preset": preset,

@@ -157,3 +157,12 @@ def test_training_the_lite0_preset_starts_from_imagenet_and_keeps_it(small_datas
     ref = pretrained.lite0_state_dict()
     for stack in ("vision", "tactile"):
         assert all(torch.equal(state[f"{stack}.net.{k}"], v) for k, v in ref.items())
+
+
+def test_the_planner_remembers_no_image():
+    from regrasp.plan.scoring import FastScorer
+
+    net = lite0_net("lite0")
+    assert net.vision.memo == {}
+    FastScorer(net)
+    assert net.vision.memo is None and net.tactile.memo is None

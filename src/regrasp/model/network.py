@@ -143,6 +143,14 @@ class VisuoTactileNet(nn.Module):
         """The vision and tactile stacks this network has."""
         return [getattr(self, n) for n in ("vision", "tactile") if hasattr(self, n)]
 
+    def remember_images(self, on: bool) -> None:
+        """Whether fixed stacks (``frozen_backbone``) remember the images they saw
+        (``Lite0Features``'s memo; off: every image computed afresh, as a new state is).
+        Stacks that learn never remember."""
+        for stack in self.image_stacks():
+            if isinstance(stack, Lite0Features) and self.cfg.frozen_backbone:
+                stack.memo = {} if on else None
+
     def train(self, mode: bool = True) -> VisuoTactileNet:
         """As nn.Module's, but frozen stacks (``frozen_backbone``) stay in evaluation mode:
         their batch-norm statistics and dropout are the pretrained network's."""

@@ -49,6 +49,8 @@ class FastScorer:
         self.ensemble = isinstance(model, Ensemble)
         self.chunk = chunk
         self.precision = resolve_precision(precision)
+        for m in self.members:
+            m.remember_images(False)  # a planner sees each state once: nothing to remember
         self.compute = self.members
         if self.precision == "bf16":
             self.compute = [

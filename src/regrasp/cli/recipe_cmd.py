@@ -10,6 +10,7 @@ from regrasp.cli.common import add_force, add_world, claim, world_config, write_
 
 
 def add_parser(sub) -> None:
+    from regrasp.model.config import PRESETS
     from regrasp.pipeline.recipe import RECIPE_SCALES
 
     p = sub.add_parser("recipe", help="build the recipe's model: branched on-policy rounds")
@@ -21,6 +22,13 @@ def add_parser(sub) -> None:
         help="full: 600 + 3 x 160 states (about 70-80 min on 2 cores, then the teacher and "
         "its student); demo: 160 + 48 states, one round (about 14 min); student: 600 states, "
         "no round, the paper's network and the student on them",
+    )
+    p.add_argument(
+        "--preset",
+        default=None,
+        choices=[p for p in PRESETS if p != "tiny"],
+        help="every network's preset (default: the scale's, cpu); lite0: EfficientNet-Lite0's "
+        'ImageNet features, fixed (docs/model.md, "Pretrained features")',
     )
     p.add_argument(
         "--evaluate",
@@ -38,12 +46,14 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from dataclasses import asdict
+    from dataclasses import asdict, replace
 
     from regrasp.errors import check_count
     from regrasp.pipeline.recipe import SUMMARY_FILE, TABLE2_FILE, recipe_scale, run_recipe
 
     scale, sim = recipe_scale(args.scale), world_config(args)
+    if args.preset is not None:
+        scale = replace(scale, preset=args.preset)
     grasps = check_count("grasps", args.grasps, 1, 10_000) if args.evaluate else None
     claim(args, "recipe")
     model = run_recipe(args.out, scale, sim, progress=not args.no_progress, grasps=grasps)

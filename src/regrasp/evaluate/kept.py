@@ -63,8 +63,7 @@ PAIR_LINES = (
     ("student", "cylinder", "The student minus the cylinder"),
     ("student", "recipe", "The student minus the paper's network on the same data"),
     ("student", "vision", "The student minus vision"),
-    ("ceiling", "cylinder", "The teacher (the ceiling) minus the cylinder"),
-)
+)  # the ceiling's own differences are its table's (ceiling_block), not repeated here
 
 
 def _is_kept(path: Path, run: Path) -> bool:

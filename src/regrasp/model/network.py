@@ -139,9 +139,13 @@ class VisuoTactileNet(nn.Module):
         for stack in self.image_stacks():
             stack.requires_grad_(not cfg.frozen_backbone)
 
+    def image_stack_names(self) -> list[str]:
+        """Which of the vision and tactile stacks this network has."""
+        return [n for n in ("vision", "tactile") if hasattr(self, n)]
+
     def image_stacks(self) -> list[nn.Module]:
         """The vision and tactile stacks this network has."""
-        return [getattr(self, n) for n in ("vision", "tactile") if hasattr(self, n)]
+        return [getattr(self, n) for n in self.image_stack_names()]
 
     def remember_images(self, on: bool) -> None:
         """Whether fixed stacks (``frozen_backbone``) remember the images they saw
@@ -272,9 +276,8 @@ def load_packaged_weights(model: VisuoTactileNet) -> list[str]:
     ships (model.pretrained); returns the stacks loaded (none for other backbones)."""
     if model.cfg.backbone != LITE0:
         return []
-    for stack in model.image_stacks():
-        load_lite0(stack)
-    return [n for n in ("vision", "tactile") if hasattr(model, n)]
+    load_lite0(model.image_stacks())
+    return model.image_stack_names()
 
 
 def load_pretrained(model: VisuoTactileNet, path: str | Path) -> list[str]:

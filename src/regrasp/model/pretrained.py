@@ -107,10 +107,16 @@ def lite0_state_dict() -> dict[str, torch.Tensor]:
     return {k: v for k, v in _lite0_tensors().items() if not k.startswith("_fc.")}
 
 
-def load_lite0(stack: Lite0Features) -> None:
-    """Give one image stack the ImageNet weights (every tensor of the network must fit)."""
-    missing, unexpected = stack.net.load_state_dict(lite0_state_dict(), strict=False)
-    missing = [k for k in missing if not k.startswith("_fc.")]
+def load_lite0(stacks: list[Lite0Features]) -> None:
+    """Give image stacks the ImageNet weights, the file read once (every tensor of the
+    network must fit)."""
+    state = lite0_state_dict()
+    for stack in stacks:
+        _load_into(stack, state)
+
+
+def _load_into(stack: Lite0Features, state: dict[str, torch.Tensor]) -> None:
+    missing, unexpected = stack.net.load_state_dict(state, strict=False)
     if missing or unexpected:
         raise RegraspError(
             f"the {LITE0} weights do not fit its network: missing {missing[:3]}, "

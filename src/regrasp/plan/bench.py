@@ -55,7 +55,6 @@ def plan_bench(
     weights). The naive scorer runs on at most ``naive_limit`` candidates and is scaled up."""
     torch.manual_seed(0)
     model = VisuoTactileNet(model_config(preset, "tactile_vision")).eval()
-    model.remember_images(False)  # as FastScorer: a planner's every decision sees a new state
     state = synthetic_state()
     cands = sample_candidates(
         np.random.default_rng(0),
